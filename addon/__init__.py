@@ -4,9 +4,9 @@ Each submodule exposes ``register()``/``unregister()``; they run in the order be
 are undone in reverse, so nothing is left behind when the extension is disabled.
 """
 
-from . import properties
+from . import operators, properties, sync
 
-_MODULES = (properties,)
+_MODULES = (properties, operators, sync)
 
 
 def register() -> None:

@@ -1,0 +1,159 @@
+"""The GL look of a scene: apply it to objects, update it in place, revert it.
+
+Data flows one way: Blender data -> ``scene_reader`` (plain features) -> ``node_groups``
+(model, source and shader groups) -> ``material_tree`` (the material's own tree).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+import bpy
+
+from ..node_groups.parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS
+from ..node_groups.shader_model import MODEL_PREFIX, build_model_group
+from ..node_groups.sources import LIGHT_PREFIX, SCENE_PREFIX
+from . import material_tree, scene_reader, storage
+
+
+class LookError(Exception):
+    """The GL look cannot be applied as asked; nothing was changed."""
+
+
+@dataclass
+class Report:
+    materials: list[str] = field(default_factory=list)
+    objects: int = 0
+    skipped: list[str] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+
+    def summary(self, verb: str) -> str:
+        text = f"GL Lighting: {verb} {len(self.materials)} material(s) on {self.objects} object(s)"
+        if self.skipped:
+            text += f"; skipped {len(self.skipped)}"
+        return text
+
+
+def _collect(objects: Iterable[bpy.types.Object], report: Report) -> list[bpy.types.Material]:
+    """The editable materials of the given mesh objects; everything else is reported."""
+    materials: dict[str, bpy.types.Material] = {}
+    for obj in objects:
+        if obj.type != "MESH":
+            if obj.type not in {"LIGHT", "CAMERA", "EMPTY", "LIGHT_PROBE", "SPEAKER", "ARMATURE",
+                                "LATTICE"}:
+                report.skipped.append(f"'{obj.name}' is a {obj.type.lower()} object, not a "
+                                      "mesh: convert it to a mesh to light it the GL way")
+            continue
+        slots = [slot.material for slot in obj.material_slots]
+        if not any(slots):
+            report.skipped.append(f"'{obj.name}' has no material: add one to give it the "
+                                  "GL look")
+            continue
+        report.objects += 1
+        for material in filter(None, slots):
+            try:
+                material_tree.check_editable(material)
+            except material_tree.MaterialSkipped as error:
+                report.skipped.append(str(error))
+                continue
+            materials[material.name_full] = material
+    return list(materials.values())
+
+
+def _check_scene(scene: bpy.types.Scene) -> None:
+    if scene.camera is None and not scene.gl_lighting.local_viewer:
+        raise LookError("The scene has no camera, which the non-local viewer needs (GL's "
+                        "eye direction): add a camera or turn on Local Viewer")
+
+
+def _ensure_values(scene: bpy.types.Scene, reading: scene_reader.SceneReading) -> None:
+    """The custom properties the drivers read must exist before a driver reads them."""
+    for parameter in SCENE_PARAMETERS:
+        storage.ensure(scene, parameter)
+    for source in reading.sources:
+        for parameter in LIGHT_PARAMETERS:
+            storage.ensure(source.object.data, parameter)
+
+
+def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
+           report: Report) -> None:
+    reading = scene_reader.read_scene(scene)
+    report.warnings += reading.warnings
+    _ensure_values(scene, reading)
+    models: dict[object, bpy.types.NodeTree] = {}
+    light_groups: dict[str, bpy.types.NodeTree] = {}
+    for material in materials:
+        features = scene_reader.material_features(material)
+        group = models.get(features)
+        if group is None:
+            group = models[features] = build_model_group(
+                scene, reading.features, features, reading.sources, light_groups)
+        material_tree.apply(material, group)
+        report.materials.append(material.name)
+    remove_unused_groups()
+
+
+def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None) -> Report:
+    """Give the objects (default: every object of the scene) the GL look."""
+    _check_scene(scene)
+    report = Report()
+    materials = _collect(scene.objects if objects is None else objects, report)
+    if not materials:
+        raise LookError("Nothing to light: " + ("; ".join(report.skipped) or
+                                                "the scene has no mesh objects"))
+    _build(scene, materials, report)
+    scene.gl_lighting.is_applied = True
+    return report
+
+
+def applied_materials(scene: bpy.types.Scene) -> list[bpy.types.Material]:
+    """Materials of this scene's objects that carry the GL look."""
+    seen: dict[str, bpy.types.Material] = {}
+    for obj in scene.objects:
+        for slot in getattr(obj, "material_slots", ()):
+            material = slot.material
+            if material is not None and material_tree.is_applied(material):
+                seen[material.name_full] = material
+    return list(seen.values())
+
+
+def update(scene: bpy.types.Scene) -> Report:
+    """Rebuild the GL trees of the scene's applied materials in place (lights or features
+    changed)."""
+    report = Report()
+    materials = applied_materials(scene)
+    if materials:
+        _check_scene(scene)
+        _build(scene, materials, report)
+    return report
+
+
+def revert(scene: bpy.types.Scene) -> Report:
+    """Restore every material of the scene as it was before the GL look."""
+    report = Report()
+    for material in applied_materials(scene):
+        try:
+            material_tree.revert(material)
+        except material_tree.MaterialSkipped as error:
+            report.skipped.append(str(error))
+            continue
+        report.materials.append(material.name)
+    scene.gl_lighting.is_applied = False
+    remove_unused_groups()
+    return report
+
+
+GL_GROUP_PREFIXES = (MODEL_PREFIX, LIGHT_PREFIX, SCENE_PREFIX)
+
+
+def remove_unused_groups() -> None:
+    """Model and source groups nobody uses any more (a light removed, features changed)."""
+    changed = True
+    while changed:  # a model group's removal frees the source groups inside it
+        changed = False
+        for tree in list(bpy.data.node_groups):
+            if tree.name.startswith(GL_GROUP_PREFIXES) and tree.users == 0 \
+                    and tree.library is None:
+                bpy.data.node_groups.remove(tree)
+                changed = True

@@ -1,0 +1,70 @@
+"""Operators: Apply and Revert the GL look (``bpy.ops.gl_lighting.apply`` / ``.revert``)."""
+
+from __future__ import annotations
+
+import bpy
+
+from . import look, sync
+
+
+def _report(operator: bpy.types.Operator, report: look.Report, verb: str) -> None:
+    for message in report.skipped:
+        operator.report({"WARNING"}, f"Skipped: {message}")
+    for message in report.warnings:
+        operator.report({"WARNING"}, message)
+    operator.report({"INFO"}, report.summary(verb))
+
+
+class GL_LIGHTING_OT_apply(bpy.types.Operator):
+    """Give the scene's mesh objects the OpenGL fixed-function look (updates in place when
+    already applied)"""
+
+    bl_idname = "gl_lighting.apply"
+    bl_label = "Apply GL Look"
+    bl_options = {"REGISTER", "UNDO"}
+
+    selected_only: bpy.props.BoolProperty(
+        name="Selected Only", default=False,
+        description="Only the selected objects (their materials change for every user)")
+
+    def execute(self, context: bpy.types.Context) -> set[str]:
+        scene = context.scene
+        objects = context.selected_objects if self.selected_only else None
+        try:
+            report = look.apply(scene, objects)
+        except look.LookError as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        sync.remember(scene)
+        _report(self, report, "applied to")
+        return {"FINISHED"}
+
+
+class GL_LIGHTING_OT_revert(bpy.types.Operator):
+    """Restore the materials exactly as they were before the GL look"""
+
+    bl_idname = "gl_lighting.revert"
+    bl_label = "Revert GL Look"
+    bl_options = {"REGISTER", "UNDO"}
+
+    def execute(self, context: bpy.types.Context) -> set[str]:
+        report = look.revert(context.scene)
+        if not report.materials and not report.skipped:
+            self.report({"INFO"}, "GL Lighting: nothing to revert")
+            return {"CANCELLED"}
+        sync.forget(context.scene)
+        _report(self, report, "reverted")
+        return {"FINISHED"}
+
+
+classes = (GL_LIGHTING_OT_apply, GL_LIGHTING_OT_revert)
+
+
+def register() -> None:
+    for cls in classes:
+        bpy.utils.register_class(cls)
+
+
+def unregister() -> None:
+    for cls in reversed(classes):
+        bpy.utils.unregister_class(cls)

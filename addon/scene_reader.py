@@ -1,0 +1,110 @@
+"""Reads Blender data into the model's plain descriptions: which lights are GL lights and
+which terms each light, material and the scene need (``node_groups/model.py``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import bpy
+
+from ..node_groups.model import LightFeatures, MaterialFeatures, SceneFeatures
+from ..node_groups.parameters import (
+    LIGHT_PARAMETERS,
+    MATERIAL_PARAMETERS,
+    SCENE_PARAMETERS,
+    Parameter,
+    by_name,
+)
+from ..node_groups.sources import LightSource
+from . import storage
+
+_LIGHT = by_name(LIGHT_PARAMETERS)
+_MATERIAL = by_name(MATERIAL_PARAMETERS)
+_SCENE = by_name(SCENE_PARAMETERS)
+GL_TYPES = {"POINT": "POINT", "SPOT": "SPOT", "SUN": "SUN"}
+
+
+@dataclass
+class SceneReading:
+    features: SceneFeatures
+    sources: list[LightSource]
+    warnings: list[str] = field(default_factory=list)
+
+
+def _live(id_: bpy.types.ID, parameter: Parameter, neutral: float) -> bool:
+    """False only where the value is exactly ``neutral`` and nothing animates it."""
+    value = storage.get_value(id_, parameter)
+    values = value if isinstance(value, tuple) else (value,)
+    return any(v != neutral for v in values) or storage.is_animated(id_, f'["{parameter.key}"]')
+
+
+def _native_live(id_: bpy.types.ID, *paths: str) -> bool:
+    return any(storage.is_animated(id_, p) for p in paths)
+
+
+def light_features(light: bpy.types.Light, mode: str) -> LightFeatures:
+    gl_type = GL_TYPES[light.type]
+    if mode == "PHYSICAL":
+        lit = (light.energy != 0.0 and any(light.color)) or _native_live(light, "energy",
+                                                                          "color")
+        return LightFeatures(gl_type, ambient=False, diffuse=lit, specular=lit,
+                             attenuation=None if gl_type == "SUN" else (False, False, True),
+                             cone=gl_type == "SPOT", spot_exponent=False)
+    attenuation = None
+    if gl_type != "SUN":
+        k = tuple(_live(light, _LIGHT[n], 0.0) for n in (
+            "constant_attenuation", "linear_attenuation", "quadratic_attenuation"))
+        unit = (not k[1] and not k[2] and not _live(light, _LIGHT["constant_attenuation"], 1.0))
+        attenuation = None if unit else k
+    return LightFeatures(
+        gl_type,
+        ambient=_live(light, _LIGHT["ambient"], 0.0),
+        diffuse=_live(light, _LIGHT["diffuse"], 0.0),
+        specular=_live(light, _LIGHT["specular"], 0.0),
+        attenuation=attenuation,  # type: ignore[arg-type]
+        cone=gl_type == "SPOT",
+        spot_exponent=gl_type == "SPOT" and _live(light, _LIGHT["spot_exponent"], 0.0),
+    )
+
+
+def gl_light_objects(scene: bpy.types.Scene) -> list[bpy.types.Object]:
+    """Light objects that render in this scene, in a stable order."""
+    return sorted((o for o in scene.objects if o.type == "LIGHT" and not o.hide_render),
+                  key=lambda o: o.name)
+
+
+def read_scene(scene: bpy.types.Scene) -> SceneReading:
+    settings = scene.gl_lighting
+    sources, warnings = [], []
+    for obj in gl_light_objects(scene):
+        light = obj.data
+        if light.type not in GL_TYPES:
+            warnings.append(f"'{obj.name}': {light.type.lower()} lights have no OpenGL "
+                            "counterpart and are left out")
+            continue
+        mode = light.gl_lighting.mode
+        if mode == "PHYSICAL" and light.energy == 0.0:
+            warnings.append(f"'{obj.name}' has zero power: it adds nothing")
+        sources.append(LightSource(obj, light_features(light, mode), mode))
+    if len(sources) > 8:
+        warnings.append(f"{len(sources)} lights: more than GL's 8 are supported here, each "
+                        "adds about 20–30 nodes to every material")
+    features = SceneFeatures(
+        lights=tuple(s.features for s in sources),
+        global_ambient=_live(scene, _SCENE["global_ambient"], 0.0),
+        local_viewer=settings.local_viewer,
+        two_sided=settings.two_sided,
+        specular_model=settings.specular_model,
+        clamp=settings.clamp,
+    )
+    return SceneReading(features, sources, warnings)
+
+
+def material_features(material: bpy.types.Material) -> MaterialFeatures:
+    return MaterialFeatures(
+        emission=_live(material, _MATERIAL["emission"], 0.0),
+        ambient=_live(material, _MATERIAL["ambient"], 0.0),
+        diffuse=_live(material, _MATERIAL["diffuse"], 0.0),
+        specular=_live(material, _MATERIAL["specular"], 0.0),
+        shininess=_live(material, _MATERIAL["shininess"], 0.0),
+    )

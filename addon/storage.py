@@ -1,0 +1,83 @@
+"""GL values stored as plain custom properties on their data-blocks.
+
+A value set through ``X.gl_lighting.<name>`` lands in ``X["gl_<name>"]`` (see
+``node_groups/parameters.py`` for why), carries min/max/description for the UI, and tags the
+data-block so drivers re-evaluate at once.
+"""
+
+from __future__ import annotations
+
+import math
+
+import bpy
+
+from ..node_groups.parameters import Parameter
+
+Value = float | tuple[float, float, float]
+
+
+def get_value(id_: bpy.types.ID, parameter: Parameter) -> Value:
+    raw = id_.get(parameter.key)
+    if raw is None:
+        return parameter.default
+    if parameter.is_color:
+        return tuple(float(c) for c in raw)  # type: ignore[return-value]
+    return float(raw)
+
+
+def validated(parameter: Parameter, value) -> Value:
+    """The value as stored, or ValueError with a message naming the GL parameter."""
+    values = tuple(float(c) for c in value) if parameter.is_color else (float(value),)
+    for v in values:
+        if not math.isfinite(v):
+            raise ValueError(f"{parameter.gl_name} must be finite, got {v}")
+        if not parameter.min <= v <= parameter.max:
+            raise ValueError(f"{parameter.gl_name} must lie in [{parameter.min:g}, "
+                             f"{parameter.max:g}], got {v:g}")
+    return values if parameter.is_color else values[0]  # type: ignore[return-value]
+
+
+def ensure(id_: bpy.types.ID, parameter: Parameter) -> bool:
+    """Create the custom property with its default and UI data; True if it was created."""
+    if parameter.key in id_:
+        return False
+    id_[parameter.key] = parameter.default
+    ui = id_.id_properties_ui(parameter.key)
+    ui.update(min=parameter.min, max=parameter.max, soft_min=0.0,
+              soft_max=parameter.soft_max, description=parameter.tooltip,
+              default=parameter.default)
+    if parameter.is_color:
+        ui.update(subtype="COLOR")
+    return True
+
+
+def set_value(id_: bpy.types.ID, parameter: Parameter, value) -> None:
+    value = validated(parameter, value)
+    ensure(id_, parameter)
+    id_[parameter.key] = value
+    id_.update_tag()
+
+
+def is_animated(id_: bpy.types.ID, path_start: str) -> bool:
+    """Whether an F-curve or driver of ``id_`` writes a path starting with ``path_start``."""
+    anim = getattr(id_, "animation_data", None)
+    if anim is None:
+        return False
+    curves = list(anim.drivers)
+    if anim.action is not None:
+        curves += list(_action_fcurves(anim.action, anim))
+    return any(fc.data_path.startswith(path_start) for fc in curves)
+
+
+def _action_fcurves(action: bpy.types.Action, anim) -> list:
+    """F-curves of an action: legacy (``action.fcurves``) or layered (Blender 4.4+)."""
+    if hasattr(action, "layers") and action.layers:
+        slot = getattr(anim, "action_slot", None)
+        curves = []
+        for layer in action.layers:
+            for strip in layer.strips:
+                bag = strip.channelbag(slot) if slot is not None else None
+                if bag is not None:
+                    curves += list(bag.fcurves)
+        return curves
+    return list(getattr(action, "fcurves", ()))

@@ -1,0 +1,96 @@
+"""Live sync while editing: rebuild a scene's GL trees when what they must contain changes.
+
+Values (colours, transforms, attenuation) reach the trees through drivers and need nothing
+from here. What does: a light added, removed or retyped, a term switched on or off (a
+colour leaving or reaching black), a scene switch. The check compares a cheap signature of
+the scene's features with the last one built. Only edits run this; renders never do, so a
+file renders the same where the add-on is absent.
+"""
+
+from __future__ import annotations
+
+import bpy
+from bpy.app.handlers import persistent
+
+from . import look, scene_reader
+
+_signatures: dict[int, object] = {}
+_busy = False
+# Updates of these data-block types can change which terms a scene needs.
+_STRUCTURAL = (bpy.types.Light, bpy.types.Material, bpy.types.Scene, bpy.types.Collection)
+
+
+def signature(scene: bpy.types.Scene) -> object:
+    reading = scene_reader.read_scene(scene)
+    materials = tuple((m.name_full, scene_reader.material_features(m))
+                      for m in look.applied_materials(scene))
+    return (reading.features, tuple((s.object.name, s.mode) for s in reading.sources),
+            scene.camera.name if scene.camera else None, materials)
+
+
+def remember(scene: bpy.types.Scene) -> None:
+    _signatures[scene.as_pointer()] = signature(scene)
+
+
+def forget(scene: bpy.types.Scene) -> None:
+    _signatures.pop(scene.as_pointer(), None)
+
+
+def refresh(scene: bpy.types.Scene) -> bool:
+    """Rebuild the scene's GL trees if their features changed; True if it rebuilt."""
+    global _busy
+    if _busy or not scene.gl_lighting.is_applied:
+        return False
+    current = signature(scene)
+    if _signatures.get(scene.as_pointer()) == current:
+        return False
+    _busy = True
+    try:
+        look.update(scene)
+    except look.LookError as error:
+        print(f"GL Lighting: not updated: {error}")
+        return False
+    finally:
+        _busy = False
+    _signatures[scene.as_pointer()] = current
+    return True
+
+
+def values_changed(id_: bpy.types.ID) -> None:
+    """A GL value or switch of ``id_`` was set: refresh the scenes it may belong to."""
+    if isinstance(id_, bpy.types.Scene):
+        refresh(id_)
+        return
+    for scene in bpy.data.scenes:
+        if scene.gl_lighting.is_applied:
+            refresh(scene)
+
+
+@persistent
+def _on_depsgraph_update(scene: bpy.types.Scene, depsgraph: bpy.types.Depsgraph) -> None:
+    if _busy or not scene.gl_lighting.is_applied:
+        return
+    for update in depsgraph.updates:
+        id_ = update.id
+        if isinstance(id_, _STRUCTURAL) or (isinstance(id_, bpy.types.Object)
+                                            and not update.is_updated_transform):
+            refresh(scene.original if scene.is_evaluated else scene)
+            return
+
+
+@persistent
+def _on_load(*_args) -> None:
+    _signatures.clear()
+
+
+def register() -> None:
+    bpy.app.handlers.depsgraph_update_post.append(_on_depsgraph_update)
+    bpy.app.handlers.load_post.append(_on_load)
+
+
+def unregister() -> None:
+    for handlers, handler in ((bpy.app.handlers.depsgraph_update_post, _on_depsgraph_update),
+                              (bpy.app.handlers.load_post, _on_load)):
+        if handler in handlers:
+            handlers.remove(handler)
+    _signatures.clear()

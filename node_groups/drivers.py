@@ -1,0 +1,66 @@
+"""Drivers that carry live values into node sockets without Python at render time.
+
+Every driver here is a *simple expression* (Blender evaluates it natively, with auto-run
+scripts off and with the add-on absent) reading native RNA (transforms, light colour and
+energy) or plain custom properties (the GL values: see ``addon/storage.py``), never a
+property registered by the add-on.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import bpy
+
+
+@dataclass(frozen=True)
+class Var:
+    """A driver variable: a property of an ID (``path``) or a world-space transform
+    channel (``transform`` such as 'LOC_X') of an object."""
+
+    name: str
+    id: bpy.types.ID
+    path: str = ""
+    transform: str = ""
+
+
+def drive(owner: bpy.types.bpy_struct, prop: str, index: int, expression: str,
+          variables: list[Var]) -> bpy.types.FCurve:
+    """Add a driver on ``owner.prop[index]`` (index -1: not an array)."""
+    fcurve = owner.driver_add(prop, index) if index >= 0 else owner.driver_add(prop)
+    driver = fcurve.driver
+    driver.type = "SCRIPTED"
+    for var in variables:
+        dv = driver.variables.new()
+        dv.name = var.name
+        target = dv.targets[0]
+        if var.transform:
+            dv.type = "TRANSFORMS"
+            target.id = var.id
+            target.transform_type = var.transform
+            target.transform_space = "WORLD_SPACE"
+        else:
+            dv.type = "SINGLE_PROP"
+            target.id_type = _id_type(var.id)
+            target.id = var.id
+            target.data_path = var.path
+    driver.expression = expression
+    # A driver added from Python gets a default Generator modifier; drop it so the value
+    # passes through unchanged.
+    for modifier in list(fcurve.modifiers):
+        fcurve.modifiers.remove(modifier)
+    return fcurve
+
+
+def _id_type(id_: bpy.types.ID) -> str:
+    for cls, name in ((bpy.types.Object, "OBJECT"), (bpy.types.Light, "LIGHT"),
+                      (bpy.types.Material, "MATERIAL"), (bpy.types.Scene, "SCENE"),
+                      (bpy.types.Camera, "CAMERA")):
+        if isinstance(id_, cls):
+            return name
+    raise TypeError(f"no driver ID type for {type(id_).__name__}")
+
+
+def prop_path(key: str, index: int | None = None) -> str:
+    """RNA path of a custom property (optionally one array element)."""
+    return f'["{key}"]' + (f"[{index}]" if index is not None else "")

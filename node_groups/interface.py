@@ -1,0 +1,95 @@
+"""Get-or-create node groups by name with a declared interface (no ".001" duplicates).
+
+A group that already exists is reused: its interface is brought in line with the
+declaration (kept as-is when it matches, so group nodes in materials keep their links and
+values) and its content is rebuilt by the caller.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import bpy
+
+SocketKind = Literal["float", "vector", "color"]
+
+_SOCKET_TYPES = {"float": "NodeSocketFloat", "vector": "NodeSocketVector",
+                 "color": "NodeSocketColor"}
+
+
+@dataclass(frozen=True)
+class SocketSpec:
+    name: str
+    kind: SocketKind
+    description: str = ""
+    default: float | tuple[float, ...] | None = None
+    min: float | None = None
+    max: float | None = None
+
+    @property
+    def socket_type(self) -> str:
+        return _SOCKET_TYPES[self.kind]
+
+
+class GroupConflict(RuntimeError):
+    """A data-block of the wanted name exists but is not a group this add-on can reuse."""
+
+
+def _sockets(tree: bpy.types.NodeTree, in_out: str) -> list:
+    return [item for item in tree.interface.items_tree
+            if item.item_type == "SOCKET" and item.in_out == in_out]
+
+
+def _matches(tree: bpy.types.NodeTree, inputs: list[SocketSpec],
+             outputs: list[SocketSpec]) -> bool:
+    def signature(items) -> list[tuple[str, str]]:
+        return [(s.name, s.socket_type) for s in items]
+
+    return (signature(_sockets(tree, "INPUT")) == signature(inputs)
+            and signature(_sockets(tree, "OUTPUT")) == signature(outputs))
+
+
+def _apply_spec(item, spec: SocketSpec) -> None:
+    item.description = spec.description
+    if spec.default is not None and hasattr(item, "default_value"):
+        value = spec.default
+        if spec.kind == "color" and len(value) == 3:  # type: ignore[arg-type]
+            value = (*value, 1.0)  # type: ignore[misc]
+        item.default_value = value
+    if spec.min is not None and hasattr(item, "min_value"):
+        item.min_value = spec.min
+    if spec.max is not None and hasattr(item, "max_value"):
+        item.max_value = spec.max
+
+
+def ensure_group(name: str, tree_type: str, inputs: list[SocketSpec],
+                 outputs: list[SocketSpec]) -> bpy.types.NodeTree:
+    """The node group called ``name`` with exactly this interface, emptied of nodes."""
+    tree = bpy.data.node_groups.get(name)
+    if tree is not None and (tree.bl_idname != tree_type or tree.library is not None):
+        raise GroupConflict(f"'{name}' exists and is not an editable {tree_type}")
+    if tree is None:
+        tree = bpy.data.node_groups.new(name, tree_type)
+    if not _matches(tree, inputs, outputs):
+        tree.interface.clear()
+        for in_out, specs in (("OUTPUT", outputs), ("INPUT", inputs)):
+            for spec in specs:
+                tree.interface.new_socket(spec.name, in_out=in_out,
+                                          socket_type=spec.socket_type)
+    for in_out, specs in (("INPUT", inputs), ("OUTPUT", outputs)):
+        for item, spec in zip(_sockets(tree, in_out), specs, strict=True):
+            _apply_spec(item, spec)
+    if tree.animation_data is not None:
+        tree.animation_data_clear()
+    tree.nodes.clear()
+    return tree
+
+
+def group_io(tree: bpy.types.NodeTree, width: float) -> tuple[bpy.types.Node, bpy.types.Node]:
+    """Group Input and Group Output nodes, placed ``width`` apart."""
+    group_in = tree.nodes.new("NodeGroupInput")
+    group_out = tree.nodes.new("NodeGroupOutput")
+    group_in.location = (-250.0, 0.0)
+    group_out.location = (width + 150.0, 0.0)
+    return group_in, group_out

@@ -1,0 +1,183 @@
+"""The whole lighting equation for one material in one scene, as an expression graph.
+
+The structural description (which light types exist, which terms are non-zero) decides what
+is built; the values themselves stay live inputs, so editing or animating a colour updates
+the shading without a rebuild. A term whose inputs are known to be zero is never built:
+"model only what a scene needs" (OpenGL ES 1.1 §2.12.1 "Lighting" for every term).
+
+Input names (what a backend binds): ``position``, ``normal``, ``view`` (the unit vector to
+the eye) per shading point; ``global_ambient``; ``m_emission``, ``m_ambient``,
+``m_diffuse``, ``m_specular``, ``m_shininess`` for the material; ``L<i>_<field>`` for light
+i, fields as in :data:`LIGHT_FIELDS`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+from . import terms
+from .expr import (
+    FLOAT,
+    VECTOR,
+    Expr,
+    Kind,
+    clamp01,
+    const,
+    dot,
+    input_,
+    labelled,
+    length,
+    normalize,
+)
+
+LightType = Literal["POINT", "SPOT", "SUN"]
+
+# Fields a light provides (its source node group has one output per field it needs).
+LIGHT_FIELDS: dict[str, Kind] = {
+    "position": VECTOR,  # world position (point, spot)
+    "axis": VECTOR,  # unit world +Z axis: toward a sun; opposite of a spot's direction
+    "ambient": VECTOR,
+    "diffuse": VECTOR,
+    "specular": VECTOR,
+    "constant_attenuation": FLOAT,
+    "linear_attenuation": FLOAT,
+    "quadratic_attenuation": FLOAT,
+    "cos_cutoff": FLOAT,
+    "spot_exponent": FLOAT,
+}
+
+MATERIAL_FIELDS: dict[str, Kind] = {
+    "emission": VECTOR,
+    "ambient": VECTOR,
+    "diffuse": VECTOR,
+    "specular": VECTOR,
+    "shininess": FLOAT,
+}
+
+
+@dataclass(frozen=True)
+class LightFeatures:
+    """What one light needs built. A flag is False only where the value is known to be
+    neutral (zero colour, unit attenuation, no cone, exponent 0) and is not animated."""
+
+    type: LightType
+    ambient: bool = False
+    diffuse: bool = True
+    specular: bool = True
+    # Which of k_c, k_l, k_q enter the denominator; None: attenuation is exactly 1
+    # (directional lights, or (1, 0, 0)).
+    attenuation: tuple[bool, bool, bool] | None = None
+    cone: bool = False  # spot cutoff below 180 degrees
+    spot_exponent: bool = False
+
+    def fields(self) -> list[str]:
+        """The light fields this light's terms read (its source group's outputs)."""
+        out = ["axis"] if self.type == "SUN" or self.cone else []
+        if self.type != "SUN":
+            out.append("position")
+        out += [c for c, on in (("ambient", self.ambient), ("diffuse", self.diffuse),
+                                ("specular", self.specular)) if on]
+        if self.attenuation is not None:
+            names = ("constant_attenuation", "linear_attenuation", "quadratic_attenuation")
+            out += [n for n, on in zip(names, self.attenuation, strict=True) if on]
+        if self.cone:
+            out.append("cos_cutoff")
+            if self.spot_exponent:
+                out.append("spot_exponent")
+        return out
+
+
+@dataclass(frozen=True)
+class MaterialFeatures:
+    emission: bool = False
+    ambient: bool = True
+    diffuse: bool = True
+    specular: bool = False
+    shininess: bool = False  # False: shininess is exactly 0, the factor is f_i
+
+
+@dataclass(frozen=True)
+class SceneFeatures:
+    lights: tuple[LightFeatures, ...] = ()
+    global_ambient: bool = True
+    local_viewer: bool = False
+    two_sided: bool = False
+    specular_model: Literal["BLINN", "PHONG"] = "BLINN"
+    clamp: bool = True
+
+
+@dataclass
+class Surface:
+    """Per-shading-point inputs of the equation, as the backend provides them."""
+
+    position: Expr = field(default_factory=lambda: input_("position", VECTOR))
+    normal: Expr = field(default_factory=lambda: input_("normal", VECTOR))
+    view: Expr = field(default_factory=lambda: input_("view", VECTOR))
+
+
+def light_input(index: int, name: str) -> Expr:
+    return input_(f"L{index}_{name}", LIGHT_FIELDS[name])
+
+
+def material_input(name: str) -> Expr:
+    return input_(f"m_{name}", MATERIAL_FIELDS[name])
+
+
+def light_term(index: int, light: LightFeatures, material: MaterialFeatures,
+               scene: SceneFeatures, surface: Surface) -> Expr:
+    """att_i * spot_i * [ambient + diffuse + specular] of light i (§2.12.1)."""
+    def get(name: str) -> Expr:
+        return light_input(index, name)
+
+    n = surface.normal
+    if light.type == "SUN":
+        l, d, d2 = get("axis"), None, None
+    else:
+        to_light = labelled(get("position") - surface.position, "VP")
+        l = labelled(normalize(to_light), "l")
+        k = light.attenuation or (False, False, False)
+        d = labelled(length(to_light), "d") if k[1] else None
+        d2 = labelled(dot(to_light, to_light), "d²") if k[2] else None
+    n_dot_l = labelled(dot(n, l), "n·l")
+
+    bracket = const((0.0, 0.0, 0.0))
+    if light.ambient and material.ambient:
+        bracket = bracket + terms.ambient(material_input("ambient"), get("ambient"))
+    if light.diffuse and material.diffuse:
+        bracket = bracket + terms.diffuse(n_dot_l, material_input("diffuse"), get("diffuse"))
+    if light.specular and material.specular:
+        if scene.specular_model == "BLINN":
+            cosine = terms.blinn_cosine(n, l, surface.view)
+        else:
+            cosine = terms.phong_cosine(n, l, surface.view, n_dot_l)
+        shininess = material_input("shininess") if material.shininess else 0.0
+        bracket = bracket + terms.specular(cosine, n_dot_l, material_input("specular"),
+                                           get("specular"), shininess)
+
+    factor = const(1.0)
+    if light.attenuation is not None:
+        k_c, k_l, k_q = (get(name) if on else 0.0 for name, on in zip(
+            ("constant_attenuation", "linear_attenuation", "quadratic_attenuation"),
+            light.attenuation, strict=True))
+        factor = factor * terms.attenuation(d, d2, k_c, k_l, k_q)
+    if light.cone:
+        exponent = get("spot_exponent") if light.spot_exponent else 0.0
+        factor = factor * terms.spot_cone(l, get("axis"), get("cos_cutoff"), exponent)
+    return labelled(bracket * labelled(factor, "att·spot"), f"light {index}")
+
+
+def material_color(scene: SceneFeatures, material: MaterialFeatures,
+                   surface: Surface | None = None) -> Expr:
+    """The lit colour of one material (§2.12.1), clamped to [0, 1] when the scene says so,
+    as GL clamps every colour after lighting (§2.12, "Clamping or Masking")."""
+    surface = surface or Surface()
+    color = const((0.0, 0.0, 0.0))
+    if material.emission:
+        color = color + material_input("emission")
+    if material.ambient and scene.global_ambient:
+        color = color + labelled(material_input("ambient") * input_("global_ambient", VECTOR),
+                                 "a_m·a_global")
+    for i, light in enumerate(scene.lights):
+        color = color + light_term(i, light, material, scene, surface)
+    return labelled(clamp01(color), "clamp") if scene.clamp else color

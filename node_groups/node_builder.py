@@ -1,0 +1,109 @@
+"""The node backend: emits an expression graph into any Blender node tree.
+
+Math, Vector Math and Mix are the same node types in shader and geometry node trees, so this
+one emitter serves per-pixel (shader) and per-vertex / per-face (geometry nodes) shading.
+Constants become socket values, not Value nodes; every sub-expression becomes one node.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import bpy
+
+from .expr import CLAMP01, FLOAT, VECTOR, VECTOR_OPS, Expr, Value, topological
+
+COLUMN_WIDTH = 190.0
+ROW_HEIGHT = 170.0
+
+@dataclass
+class Emitted:
+    """What emitting produced: output sources (socket or constant) and the new nodes."""
+
+    sources: list
+    nodes: list
+
+
+def set_socket_value(socket: bpy.types.NodeSocket, value: Value) -> None:
+    """Write a constant into an unlinked input socket of any float/vector/colour type."""
+    current = socket.default_value
+    if isinstance(value, tuple):
+        if len(current) == 4:  # colour sockets carry alpha
+            socket.default_value = (*value, 1.0)
+        else:
+            socket.default_value = value
+    elif hasattr(current, "__len__"):
+        socket.default_value = (value,) * len(current)
+    else:
+        socket.default_value = value
+
+
+def connect(tree: bpy.types.NodeTree, source, destination: bpy.types.NodeSocket) -> None:
+    """Link a socket, or write a constant, into ``destination``."""
+    if isinstance(source, bpy.types.NodeSocket):
+        tree.links.new(source, destination)
+    else:
+        set_socket_value(destination, source)
+
+
+def _new_node(tree: bpy.types.NodeTree, e: Expr) -> tuple[bpy.types.Node, list, object]:
+    """A node for operation e: (node, its operand sockets in order, its result socket)."""
+    if e.op == CLAMP01:
+        node = tree.nodes.new("ShaderNodeMix")
+        node.data_type = "RGBA"
+        node.clamp_result = True
+        by_id = {s.identifier: s for s in node.inputs}
+        by_id["Factor_Float"].default_value = 0.0
+        out = next(s for s in node.outputs if s.identifier == "Result_Color")
+        return node, [by_id["A_Color"]], out
+    vector = e.kind == VECTOR or any(a.kind == VECTOR for a in e.args)
+    if vector:
+        assert e.op in VECTOR_OPS, e.op
+        node = tree.nodes.new("ShaderNodeVectorMath")
+        node.operation = e.op
+        operands = [node.inputs[0], node.inputs[3]] if e.op == "SCALE" else list(node.inputs)
+        out = node.outputs[1] if e.kind == FLOAT else node.outputs[0]
+    else:
+        node = tree.nodes.new("ShaderNodeMath")
+        node.operation = e.op
+        operands, out = list(node.inputs), node.outputs[0]
+    return node, operands, out
+
+
+def emit(tree: bpy.types.NodeTree, outputs: list[Expr], bind: Mapping[str, object],
+         origin: tuple[float, float] = (0.0, 0.0)) -> Emitted:
+    """Create one node per operation reachable from ``outputs``.
+
+    ``bind`` maps input names to sockets (or constant values). Returns, for each output,
+    the socket that carries it, or its constant value when it folded to one."""
+    made: dict[int, object] = {}
+    depth: dict[int, int] = {}
+    rows: dict[int, int] = {}
+    nodes = []
+
+    def source(e: Expr):
+        if e.op == "CONST":
+            return e.value
+        if e.op == "INPUT":
+            try:
+                return bind[e.name]  # type: ignore[index]
+            except KeyError:
+                raise KeyError(f"nothing bound to input {e.name!r}") from None
+        return made[id(e)]
+
+    for e in topological(outputs):
+        node, operands, out = _new_node(tree, e)
+        for arg, socket in zip(e.args, operands, strict=False):
+            connect(tree, source(arg), socket)
+        d = 1 + max((depth.get(id(a), 0) for a in e.args), default=0)
+        depth[id(e)] = d
+        row = rows.get(d, 0)
+        rows[d] = row + 1
+        node.location = (origin[0] + d * COLUMN_WIDTH, origin[1] - row * ROW_HEIGHT)
+        node.hide = False
+        if e.label:
+            node.label = e.label
+        made[id(e)] = out
+        nodes.append(node)
+    return Emitted([source(e) for e in outputs], nodes)

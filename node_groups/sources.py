@@ -1,0 +1,152 @@
+"""Source groups: one node group per light and one per scene, whose outputs carry the
+light's and the scene's live values (transforms, GL colours, attenuation, cone) into every
+material through drivers. Moving a light or editing a value re-evaluates one group's
+drivers, not one driver per material.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import bpy
+
+from .drivers import Var, drive, prop_path
+from .interface import SocketSpec, ensure_group, group_io
+from .model import LIGHT_FIELDS, LightFeatures
+from .parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS, by_name
+
+TREE = "ShaderNodeTree"
+LIGHT_PREFIX = "GL Light · "
+SCENE_PREFIX = "GL Scene · "
+OWNER_KEY = "gl_lighting_source"  # custom property naming the object/scene a group serves
+
+_LIGHT = by_name(LIGHT_PARAMETERS)
+_SCENE = by_name(SCENE_PARAMETERS)
+FOUR_PI_SQUARED = 4.0 * math.pi * math.pi
+
+
+@dataclass(frozen=True)
+class LightSource:
+    """A Blender light object as a GL light: what to build and where values come from."""
+
+    object: bpy.types.Object
+    features: LightFeatures
+    mode: Literal["CLASSIC", "PHYSICAL"] = "CLASSIC"
+
+
+def light_group_name(obj: bpy.types.Object) -> str:
+    return LIGHT_PREFIX + obj.name
+
+
+def scene_group_name(scene: bpy.types.Scene) -> str:
+    return SCENE_PREFIX + scene.name
+
+
+def _socket_kind(field: str) -> str:
+    if field in ("ambient", "diffuse", "specular"):
+        return "color"
+    return "vector" if LIGHT_FIELDS[field] == "vector" else "float"
+
+
+def _combine(tree: bpy.types.NodeTree, y: float, label: str) -> bpy.types.Node:
+    node = tree.nodes.new("ShaderNodeCombineXYZ")
+    node.location, node.label = (0.0, y), label
+    return node
+
+
+def _value(tree: bpy.types.NodeTree, y: float, label: str) -> bpy.types.Node:
+    node = tree.nodes.new("ShaderNodeValue")
+    node.location, node.label = (0.0, y), label
+    return node
+
+
+def _color_driver(source: LightSource, field: str, node: bpy.types.Node) -> None:
+    """Drive a Combine XYZ with the light's GL colour (CLASSIC), or with the colour that
+    makes GL's diffuse term equal Cycles' direct Lambert lighting (PHYSICAL): a point or
+    spot light of power P gives radiance ρ·P·cosθ/(4π²d²), a sun of strength S gives
+    ρ·S·cosθ/π."""
+    light = source.object.data
+    for i in range(3):
+        if source.mode == "PHYSICAL":
+            scale = math.pi if light.type == "SUN" else FOUR_PI_SQUARED
+            drive(node.inputs[i], "default_value", -1, f"c*e/{scale!r}",
+                  [Var("c", light, f"color[{i}]"), Var("e", light, "energy")])
+        else:
+            drive(node.inputs[i], "default_value", -1, "v",
+                  [Var("v", light, prop_path(_LIGHT[field].key, i))])
+
+
+def build_light_group(source: LightSource) -> bpy.types.NodeTree:
+    """The source group of one light, with one output per field its terms read."""
+    obj, light = source.object, source.object.data
+    fields = source.features.fields()
+    outputs = [SocketSpec(f, _socket_kind(f)) for f in fields]  # type: ignore[arg-type]
+    tree = ensure_group(light_group_name(obj), TREE, [], outputs)
+    tree[OWNER_KEY] = obj.name
+    _, group_out = group_io(tree, 200.0)
+    for row, field in enumerate(fields):
+        y = -row * 160.0
+        socket = group_out.inputs[field]
+        if field == "position":
+            node = _combine(tree, y, "light position")
+            for i, axis in enumerate("XYZ"):
+                drive(node.inputs[i], "default_value", -1, "v",
+                      [Var("v", obj, transform=f"LOC_{axis}")])
+            tree.links.new(node.outputs[0], socket)
+        elif field == "axis":
+            # matrix_world is stored column-major: [2][i] is row i of column 2, the +Z axis.
+            node = _combine(tree, y, "light +Z axis")
+            for i in range(3):
+                drive(node.inputs[i], "default_value", -1, "v",
+                      [Var("v", obj, f"matrix_world[2][{i}]")])
+            unit = tree.nodes.new("ShaderNodeVectorMath")
+            unit.operation, unit.location, unit.label = "NORMALIZE", (180.0, y), "unit axis"
+            tree.links.new(node.outputs[0], unit.inputs[0])
+            tree.links.new(unit.outputs[0], socket)
+        elif field in ("ambient", "diffuse", "specular"):
+            node = _combine(tree, y, f"light {field}")
+            _color_driver(source, field, node)
+            tree.links.new(node.outputs[0], socket)
+        elif field == "cos_cutoff":
+            # GL_SPOT_CUTOFF is the half angle; Blender's spot_size the full cone.
+            node = _value(tree, y, "cos(spot cutoff)")
+            drive(node.outputs[0], "default_value", -1, "cos(v*0.5)",
+                  [Var("v", light, "spot_size")])
+            tree.links.new(node.outputs[0], socket)
+        else:  # attenuation coefficients, spot exponent
+            node = _value(tree, y, _LIGHT[field].label)
+            if source.mode == "PHYSICAL":  # (0, 0, 1): the inverse-square law
+                node.outputs[0].default_value = 1.0
+            else:
+                drive(node.outputs[0], "default_value", -1, "v",
+                      [Var("v", light, prop_path(_LIGHT[field].key))])
+            tree.links.new(node.outputs[0], socket)
+    return tree
+
+
+SCENE_OUTPUTS = [SocketSpec("global_ambient", "color"), SocketSpec("view_axis", "vector")]
+
+
+def build_scene_group(scene: bpy.types.Scene) -> bpy.types.NodeTree:
+    """The scene's source group: GL_LIGHT_MODEL_AMBIENT and the non-local viewer's
+    direction, the camera's +Z axis (eye-space (0, 0, 1) in GL, §2.12.1)."""
+    tree = ensure_group(scene_group_name(scene), TREE, [], SCENE_OUTPUTS)
+    tree[OWNER_KEY] = scene.name
+    _, group_out = group_io(tree, 200.0)
+    ambient = _combine(tree, 0.0, "global ambient")
+    key = _SCENE["global_ambient"].key
+    for i in range(3):
+        drive(ambient.inputs[i], "default_value", -1, "v", [Var("v", scene, prop_path(key, i))])
+    tree.links.new(ambient.outputs[0], group_out.inputs["global_ambient"])
+    axis = _combine(tree, -160.0, "camera +Z axis")
+    if scene.camera is not None:
+        for i in range(3):
+            drive(axis.inputs[i], "default_value", -1, "v",
+                  [Var("v", scene.camera, f"matrix_world[2][{i}]")])
+    unit = tree.nodes.new("ShaderNodeVectorMath")
+    unit.operation, unit.location, unit.label = "NORMALIZE", (180.0, -160.0), "view vector"
+    tree.links.new(axis.outputs[0], unit.inputs[0])
+    tree.links.new(unit.outputs[0], group_out.inputs["view_axis"])
+    return tree
