@@ -48,6 +48,7 @@ def ensure(id_: bpy.types.ID, parameter: Parameter) -> bool:
               default=parameter.default)
     if parameter.is_color:
         ui.update(subtype="COLOR")
+    id_.update_tag()  # the evaluated copy, which drivers read, must get the new property
     return True
 
 

@@ -1,0 +1,93 @@
+"""Exact Cycles renders for pixel tests: one sample, a box filter of width 0.01, no bounces,
+no denoising, Position and Normal passes, 32-bit multilayer EXR read back with OpenEXR.
+
+With these settings every covered pixel is one camera ray, and the Position and Normal
+passes say exactly where it hit, so the float64 reference can be evaluated at that pixel.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import bpy
+import numpy as np
+import OpenEXR
+
+
+@dataclass
+class Render:
+    color: np.ndarray  # (H, W, 3)
+    alpha: np.ndarray  # (H, W)
+    position: np.ndarray  # (H, W, 3)
+    normal: np.ndarray  # (H, W, 3)
+
+    @property
+    def covered(self) -> np.ndarray:
+        return self.alpha > 0.999
+
+
+def set_up_exact_cycles(scene: bpy.types.Scene, width: int = 64, height: int = 48) -> None:
+    scene.render.engine = "CYCLES"
+    cycles = scene.cycles
+    cycles.device = "CPU"
+    cycles.samples = 1
+    cycles.use_adaptive_sampling = False
+    cycles.use_denoising = False
+    cycles.max_bounces = 0
+    cycles.pixel_filter_type = "BOX"
+    cycles.filter_width = 0.01
+    scene.render.resolution_x, scene.render.resolution_y = width, height
+    scene.render.resolution_percentage = 100
+    scene.render.film_transparent = True
+    if scene.world is None:
+        scene.world = bpy.data.worlds.new("Black")
+    scene.world.color = (0.0, 0.0, 0.0)
+    if bpy.app.version < (5, 0, 0):
+        scene.world.use_nodes = False
+    else:
+        background = scene.world.node_tree.nodes.get("Background")
+        if background is not None:
+            background.inputs["Strength"].default_value = 0.0
+    layer = scene.view_layers[0]
+    layer.use_pass_position = True
+    layer.use_pass_normal = True
+    settings = scene.render.image_settings
+    if hasattr(settings, "media_type"):
+        settings.media_type = "MULTI_LAYER_IMAGE"
+    settings.file_format = "OPEN_EXR_MULTILAYER"
+    settings.color_depth = "32"
+    settings.exr_codec = "ZIP"
+
+
+def read_exr(path: Path) -> dict[str, np.ndarray]:
+    """Every channel of every part, by full channel name, flipped to top-row-first."""
+    channels: dict[str, np.ndarray] = {}
+    with OpenEXR.File(str(path), separate_channels=True) as exr:
+        for part in exr.parts:
+            for name, channel in part.channels.items():
+                channels[name] = np.asarray(channel.pixels, dtype=np.float64)
+    return channels
+
+
+def _pass(channels: dict[str, np.ndarray], name: str, components: str) -> np.ndarray:
+    found = []
+    for c in components:
+        keys = [k for k in channels if k.endswith(f"{name}.{c}")]
+        if not keys:
+            raise KeyError(f"no channel {name}.{c} in {sorted(channels)}")
+        found.append(channels[keys[0]])
+    return np.stack(found, axis=-1)
+
+
+def render(scene: bpy.types.Scene, path: Path | None = None) -> Render:
+    """Render the scene's camera view with Cycles and read the passes back."""
+    path = path or Path(tempfile.mkdtemp()) / "render.exr"
+    scene.render.filepath = str(path)
+    bpy.ops.render.render(write_still=True, scene=scene.name)
+    channels = read_exr(path)
+    combined = _pass(channels, "Combined", "RGBA")
+    return Render(color=combined[..., :3], alpha=combined[..., 3],
+                  position=_pass(channels, "Position", "XYZ"),
+                  normal=_pass(channels, "Normal", "XYZ"))
