@@ -14,7 +14,13 @@ import bpy
 from ..node_groups.parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS
 from ..node_groups.shader_model import MODEL_PREFIX, build_model_group
 from ..node_groups.sources import LIGHT_PREFIX, SCENE_PREFIX
-from . import material_tree, scene_reader, storage
+from ..node_groups.vertex_model import (
+    ATTRIBUTE_PREFIX,
+    VERTEX_PREFIX,
+    build_attribute_group,
+    build_vertex_group,
+)
+from . import material_tree, scene_reader, storage, vertex_shading
 
 
 class LookError(Exception):
@@ -35,9 +41,12 @@ class Report:
         return text
 
 
-def _collect(objects: Iterable[bpy.types.Object], report: Report) -> list[bpy.types.Material]:
-    """The editable materials of the given mesh objects; everything else is reported."""
+def _collect(objects: Iterable[bpy.types.Object], report: Report
+             ) -> tuple[list[bpy.types.Material], list[bpy.types.Object]]:
+    """The editable materials of the given mesh objects, and the objects that get the GL
+    look; everything else is reported."""
     materials: dict[str, bpy.types.Material] = {}
+    lit: list[bpy.types.Object] = []
     for obj in objects:
         if obj.type != "MESH":
             if obj.type not in {"LIGHT", "CAMERA", "EMPTY", "LIGHT_PROBE", "SPEAKER", "ARMATURE",
@@ -50,15 +59,19 @@ def _collect(objects: Iterable[bpy.types.Object], report: Report) -> list[bpy.ty
             report.skipped.append(f"'{obj.name}' has no material: add one to give it the "
                                   "GL look")
             continue
-        report.objects += 1
+        editable = []
         for material in filter(None, slots):
             try:
                 material_tree.check_editable(material)
             except material_tree.MaterialSkipped as error:
                 report.skipped.append(str(error))
                 continue
+            editable.append(material)
             materials[material.name_full] = material
-    return list(materials.values())
+        if editable:
+            lit.append(obj)
+    report.objects = len(lit)
+    return list(materials.values()), lit
 
 
 def _check_scene(scene: bpy.types.Scene) -> None:
@@ -77,20 +90,38 @@ def _ensure_values(scene: bpy.types.Scene, reading: scene_reader.SceneReading) -
 
 
 def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
-           report: Report) -> None:
+           objects: list[bpy.types.Object], report: Report) -> None:
     reading = scene_reader.read_scene(scene)
     report.warnings += reading.warnings
     _ensure_values(scene, reading)
-    models: dict[object, bpy.types.NodeTree] = {}
-    light_groups: dict[str, bpy.types.NodeTree] = {}
-    for material in materials:
-        features = scene_reader.material_features(material)
-        group = models.get(features)
-        if group is None:
-            group = models[features] = build_model_group(
-                scene, reading.features, features, reading.sources, light_groups)
-        material_tree.apply(material, group)
-        report.materials.append(material.name)
+    shading = scene.gl_lighting.shading
+    cache: dict[str, bpy.types.NodeTree] = {}
+    features = {m.name_full: scene_reader.material_features(m) for m in materials}
+    if shading == "PHONG":
+        models: dict[object, bpy.types.NodeTree] = {}
+        for material in materials:
+            key = features[material.name_full]
+            if key not in models:
+                models[key] = build_model_group(scene, reading.features, key, reading.sources,
+                                                cache)
+            material_tree.apply(material, models[key])
+        for obj in objects:
+            vertex_shading.remove_modifier(obj)
+    else:
+        attribute_group = build_attribute_group(reading.features.two_sided)
+        for material in materials:
+            material_tree.apply(material, attribute_group)
+        for obj in objects:
+            # Slots without an editable material light with GL's default material.
+            slots = [(m, features[m.name_full]) if m is not None and m.name_full in features
+                     else (None, scene_reader.default_material_features())
+                     for m in (slot.material for slot in obj.material_slots)]
+            key = repr([(m.name_full if m else None, f) for m, f in slots])
+            if key not in cache:
+                cache[key] = build_vertex_group(scene, reading.features, slots,
+                                                reading.sources, shading, cache)
+            vertex_shading.ensure_modifier(obj, cache[key])
+    report.materials += [m.name for m in materials]
     remove_unused_groups()
 
 
@@ -98,41 +129,51 @@ def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = N
     """Give the objects (default: every object of the scene) the GL look."""
     _check_scene(scene)
     report = Report()
-    materials = _collect(scene.objects if objects is None else objects, report)
+    materials, lit = _collect(scene.objects if objects is None else objects, report)
     if not materials:
         raise LookError("Nothing to light: " + ("; ".join(report.skipped) or
                                                 "the scene has no mesh objects"))
-    _build(scene, materials, report)
+    _build(scene, materials, lit, report)
     scene.gl_lighting.is_applied = True
     return report
 
 
-def applied_materials(scene: bpy.types.Scene) -> list[bpy.types.Material]:
-    """Materials of this scene's objects that carry the GL look."""
+def applied_objects(scene: bpy.types.Scene) -> tuple[list[bpy.types.Material],
+                                                   list[bpy.types.Object]]:
+    """Materials of this scene's objects that carry the GL look, and those objects."""
     seen: dict[str, bpy.types.Material] = {}
+    objects = []
     for obj in scene.objects:
-        for slot in getattr(obj, "material_slots", ()):
-            material = slot.material
-            if material is not None and material_tree.is_applied(material):
-                seen[material.name_full] = material
-    return list(seen.values())
+        applied = [slot.material for slot in getattr(obj, "material_slots", ())
+                   if slot.material is not None and material_tree.is_applied(slot.material)]
+        if applied and obj.type == "MESH":
+            objects.append(obj)
+        seen.update((m.name_full, m) for m in applied)
+    return list(seen.values()), objects
+
+
+def applied_materials(scene: bpy.types.Scene) -> list[bpy.types.Material]:
+    return applied_objects(scene)[0]
 
 
 def update(scene: bpy.types.Scene) -> Report:
     """Rebuild the GL trees of the scene's applied materials in place (lights or features
     changed)."""
     report = Report()
-    materials = applied_materials(scene)
+    materials, objects = applied_objects(scene)
     if materials:
         _check_scene(scene)
-        _build(scene, materials, report)
+        _build(scene, materials, objects, report)
     return report
 
 
 def revert(scene: bpy.types.Scene) -> Report:
     """Restore every material of the scene as it was before the GL look."""
     report = Report()
-    for material in applied_materials(scene):
+    materials, objects = applied_objects(scene)
+    for obj in objects:
+        vertex_shading.remove_modifier(obj)
+    for material in materials:
         try:
             material_tree.revert(material)
         except material_tree.MaterialSkipped as error:
@@ -144,7 +185,7 @@ def revert(scene: bpy.types.Scene) -> Report:
     return report
 
 
-GL_GROUP_PREFIXES = (MODEL_PREFIX, LIGHT_PREFIX, SCENE_PREFIX)
+GL_GROUP_PREFIXES = (MODEL_PREFIX, LIGHT_PREFIX, SCENE_PREFIX, VERTEX_PREFIX, ATTRIBUTE_PREFIX)
 
 
 def remove_unused_groups() -> None:

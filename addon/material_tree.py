@@ -13,7 +13,8 @@ import bpy
 
 from ..node_groups.drivers import Var, drive, prop_path
 from ..node_groups.parameters import MATERIAL_PARAMETERS
-from ..node_groups.shader_model import COLOR, node_count as tree_node_count
+from ..node_groups.shader_model import COLOR
+from ..node_groups.shader_model import node_count as tree_node_count
 from . import storage
 
 TAG = "gl_lighting"  # custom property on the nodes this add-on owns

@@ -108,3 +108,8 @@ def material_features(material: bpy.types.Material) -> MaterialFeatures:
         specular=_live(material, _MATERIAL["specular"], 0.0),
         shininess=_live(material, _MATERIAL["shininess"], 0.0),
     )
+
+
+def default_material_features() -> MaterialFeatures:
+    """GL's default material, for an empty slot (ambient 0.2, diffuse 0.8)."""
+    return MaterialFeatures()

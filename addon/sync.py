@@ -25,7 +25,7 @@ def signature(scene: bpy.types.Scene) -> object:
     materials = tuple((m.name_full, scene_reader.material_features(m))
                       for m in look.applied_materials(scene))
     return (reading.features, tuple((s.object.name, s.mode) for s in reading.sources),
-            scene.camera.name if scene.camera else None, materials)
+            scene.camera.name if scene.camera else None, scene.gl_lighting.shading, materials)
 
 
 def remember(scene: bpy.types.Scene) -> None:

@@ -12,10 +12,10 @@ from typing import Literal
 
 import bpy
 
-SocketKind = Literal["float", "vector", "color"]
+SocketKind = Literal["float", "vector", "color", "geometry"]
 
 _SOCKET_TYPES = {"float": "NodeSocketFloat", "vector": "NodeSocketVector",
-                 "color": "NodeSocketColor"}
+                 "color": "NodeSocketColor", "geometry": "NodeSocketGeometry"}
 
 
 @dataclass(frozen=True)

@@ -120,15 +120,18 @@ def light_input(index: int, name: str) -> Expr:
     return input_(f"L{index}_{name}", LIGHT_FIELDS[name])
 
 
-def material_input(name: str) -> Expr:
-    return input_(f"m_{name}", MATERIAL_FIELDS[name])
+def material_input(name: str, prefix: str = "m") -> Expr:
+    return input_(f"{prefix}_{name}", MATERIAL_FIELDS[name])
 
 
 def light_term(index: int, light: LightFeatures, material: MaterialFeatures,
-               scene: SceneFeatures, surface: Surface) -> Expr:
+               scene: SceneFeatures, surface: Surface, prefix: str = "m") -> Expr:
     """att_i * spot_i * [ambient + diffuse + specular] of light i (§2.12.1)."""
     def get(name: str) -> Expr:
         return light_input(index, name)
+
+    def mat(name: str) -> Expr:
+        return material_input(name, prefix)
 
     n = surface.normal
     if light.type == "SUN":
@@ -143,17 +146,17 @@ def light_term(index: int, light: LightFeatures, material: MaterialFeatures,
 
     bracket = const((0.0, 0.0, 0.0))
     if light.ambient and material.ambient:
-        bracket = bracket + terms.ambient(material_input("ambient"), get("ambient"))
+        bracket = bracket + terms.ambient(mat("ambient"), get("ambient"))
     if light.diffuse and material.diffuse:
-        bracket = bracket + terms.diffuse(n_dot_l, material_input("diffuse"), get("diffuse"))
+        bracket = bracket + terms.diffuse(n_dot_l, mat("diffuse"), get("diffuse"))
     if light.specular and material.specular:
         if scene.specular_model == "BLINN":
             cosine = terms.blinn_cosine(n, l, surface.view)
         else:
             cosine = terms.phong_cosine(n, l, surface.view, n_dot_l)
-        shininess = material_input("shininess") if material.shininess else 0.0
-        bracket = bracket + terms.specular(cosine, n_dot_l, material_input("specular"),
-                                           get("specular"), shininess)
+        shininess = mat("shininess") if material.shininess else 0.0
+        bracket = bracket + terms.specular(cosine, n_dot_l, mat("specular"), get("specular"),
+                                           shininess)
 
     factor = const(1.0)
     if light.attenuation is not None:
@@ -168,16 +171,17 @@ def light_term(index: int, light: LightFeatures, material: MaterialFeatures,
 
 
 def material_color(scene: SceneFeatures, material: MaterialFeatures,
-                   surface: Surface | None = None) -> Expr:
+                   surface: Surface | None = None, prefix: str = "m") -> Expr:
     """The lit colour of one material (§2.12.1), clamped to [0, 1] when the scene says so,
-    as GL clamps every colour after lighting (§2.12, "Clamping or Masking")."""
+    as GL clamps every colour after lighting (§2.12, "Clamping or Masking"). Material
+    inputs are named ``<prefix>_<field>``, so several materials can share one graph."""
     surface = surface or Surface()
     color = const((0.0, 0.0, 0.0))
     if material.emission:
-        color = color + material_input("emission")
+        color = color + material_input("emission", prefix)
     if material.ambient and scene.global_ambient:
-        color = color + labelled(material_input("ambient") * input_("global_ambient", VECTOR),
-                                 "a_m·a_global")
+        color = color + labelled(
+            material_input("ambient", prefix) * input_("global_ambient", VECTOR), "a_m·a_global")
     for i, light in enumerate(scene.lights):
-        color = color + light_term(i, light, material, scene, surface)
+        color = color + light_term(i, light, material, scene, surface, prefix)
     return labelled(clamp01(color), "clamp") if scene.clamp else color

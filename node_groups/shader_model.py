@@ -9,12 +9,11 @@ import hashlib
 import bpy
 
 from . import model, terms
-from .expr import VECTOR, inputs_of, input_
+from .expr import VECTOR, input_, inputs_of
 from .interface import SocketSpec, ensure_group, group_io
 from .node_builder import connect, emit
-from .sources import LightSource, build_light_group, build_scene_group
+from .sources import SHADER_TREE, LightSource, bind_sources
 
-TREE = "ShaderNodeTree"
 MODEL_PREFIX = "GL Model · "
 COLOR = "Color"
 FEATURES_KEY = "gl_lighting_features"  # custom property: the features a model group encodes
@@ -44,11 +43,10 @@ def model_group_name(scene_features: model.SceneFeatures,
 
 def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeatures,
                       material_features: model.MaterialFeatures,
-                      sources: list[LightSource],
-                      light_groups: dict[str, bpy.types.NodeTree] | None = None
+                      sources: list[LightSource], cache: dict[str, bpy.types.NodeTree]
                       ) -> bpy.types.NodeTree:
-    """Get or rebuild the model group for these features. ``light_groups`` caches source
-    groups already built in this pass (by object name)."""
+    """Get or rebuild the model group for these features. ``cache`` holds the source
+    groups already built in this pass."""
     surface = model.Surface()
     raw_normal = input_("raw_normal", VECTOR)
     backfacing = input_("backfacing", "float")
@@ -62,7 +60,7 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
 
     inputs = _material_sockets(needed)
     name = model_group_name(scene_features, material_features, sources)
-    tree = ensure_group(name, TREE, inputs, [SocketSpec(COLOR, "color", "GL lit colour")])
+    tree = ensure_group(name, SHADER_TREE, inputs, [SocketSpec(COLOR, "color", "GL lit colour")])
     tree[FEATURES_KEY] = repr((scene_features, material_features))
     group_in, group_out = group_io(tree, 0.0)
     group_in.location = (-600.0, 300.0)
@@ -74,23 +72,7 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
     bind.update(position=geometry.outputs["Position"], raw_normal=geometry.outputs["Normal"],
                 backfacing=geometry.outputs["Backfacing"], incoming=geometry.outputs["Incoming"])
 
-    if needed & {"global_ambient", "view_axis"}:
-        node = tree.nodes.new("ShaderNodeGroup")
-        node.node_tree = build_scene_group(scene)
-        node.location, node.label = (-600.0, -350.0), "GL Scene"
-        bind.update(global_ambient=node.outputs["global_ambient"],
-                    view_axis=node.outputs["view_axis"])
-
-    light_groups = light_groups if light_groups is not None else {}
-    for i, source in enumerate(sources):
-        group = light_groups.get(source.object.name)
-        if group is None:
-            group = light_groups[source.object.name] = build_light_group(source)
-        node = tree.nodes.new("ShaderNodeGroup")
-        node.node_tree = group
-        node.location, node.label = (-600.0, -550.0 - 300.0 * i), source.object.name
-        for socket in node.outputs:
-            bind[f"L{i}_{socket.name}"] = socket
+    bind.update(bind_sources(tree, scene, sources, needed, cache))
 
     emitted = emit(tree, [color], bind, origin=(-400.0, 0.0))
     right = max((n.location.x for n in emitted.nodes), default=0.0)

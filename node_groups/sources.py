@@ -17,9 +17,12 @@ from .interface import SocketSpec, ensure_group, group_io
 from .model import LIGHT_FIELDS, LightFeatures
 from .parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS, by_name
 
-TREE = "ShaderNodeTree"
+SHADER_TREE = "ShaderNodeTree"
+GEOMETRY_TREE = "GeometryNodeTree"
 LIGHT_PREFIX = "GL Light · "
 SCENE_PREFIX = "GL Scene · "
+# Geometry node trees cannot hold shader groups: per-vertex shading gets its own copies.
+_KIND_SUFFIX = {SHADER_TREE: "", GEOMETRY_TREE: " (vertex)"}
 OWNER_KEY = "gl_lighting_source"  # custom property naming the object/scene a group serves
 
 _LIGHT = by_name(LIGHT_PARAMETERS)
@@ -36,12 +39,12 @@ class LightSource:
     mode: Literal["CLASSIC", "PHYSICAL"] = "CLASSIC"
 
 
-def light_group_name(obj: bpy.types.Object) -> str:
-    return LIGHT_PREFIX + obj.name
+def light_group_name(obj: bpy.types.Object, tree_type: str = SHADER_TREE) -> str:
+    return LIGHT_PREFIX + obj.name + _KIND_SUFFIX[tree_type]
 
 
-def scene_group_name(scene: bpy.types.Scene) -> str:
-    return SCENE_PREFIX + scene.name
+def scene_group_name(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> str:
+    return SCENE_PREFIX + scene.name + _KIND_SUFFIX[tree_type]
 
 
 def _socket_kind(field: str) -> str:
@@ -78,12 +81,12 @@ def _color_driver(source: LightSource, field: str, node: bpy.types.Node) -> None
                   [Var("v", light, prop_path(_LIGHT[field].key, i))])
 
 
-def build_light_group(source: LightSource) -> bpy.types.NodeTree:
+def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.types.NodeTree:
     """The source group of one light, with one output per field its terms read."""
     obj, light = source.object, source.object.data
     fields = source.features.fields()
     outputs = [SocketSpec(f, _socket_kind(f)) for f in fields]  # type: ignore[arg-type]
-    tree = ensure_group(light_group_name(obj), TREE, [], outputs)
+    tree = ensure_group(light_group_name(obj, tree_type), tree_type, [], outputs)
     tree[OWNER_KEY] = obj.name
     _, group_out = group_io(tree, 200.0)
     for row, field in enumerate(fields):
@@ -129,10 +132,16 @@ def build_light_group(source: LightSource) -> bpy.types.NodeTree:
 SCENE_OUTPUTS = [SocketSpec("global_ambient", "color"), SocketSpec("view_axis", "vector")]
 
 
-def build_scene_group(scene: bpy.types.Scene) -> bpy.types.NodeTree:
+SCENE_OUTPUTS_VERTEX = [*SCENE_OUTPUTS, SocketSpec("eye", "vector")]
+
+
+def build_scene_group(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> bpy.types.NodeTree:
     """The scene's source group: GL_LIGHT_MODEL_AMBIENT and the non-local viewer's
-    direction, the camera's +Z axis (eye-space (0, 0, 1) in GL, §2.12.1)."""
-    tree = ensure_group(scene_group_name(scene), TREE, [], SCENE_OUTPUTS)
+    direction, the camera's +Z axis (eye-space (0, 0, 1) in GL, §2.12.1). Per-vertex
+    shading also gets the eye position (a shader reads Geometry > Incoming instead)."""
+    vertex = tree_type == GEOMETRY_TREE
+    outputs = SCENE_OUTPUTS_VERTEX if vertex else SCENE_OUTPUTS
+    tree = ensure_group(scene_group_name(scene, tree_type), tree_type, [], outputs)
     tree[OWNER_KEY] = scene.name
     _, group_out = group_io(tree, 200.0)
     ambient = _combine(tree, 0.0, "global ambient")
@@ -149,4 +158,49 @@ def build_scene_group(scene: bpy.types.Scene) -> bpy.types.NodeTree:
     unit.operation, unit.location, unit.label = "NORMALIZE", (180.0, -160.0), "view vector"
     tree.links.new(axis.outputs[0], unit.inputs[0])
     tree.links.new(unit.outputs[0], group_out.inputs["view_axis"])
+    if vertex:
+        eye = _combine(tree, -320.0, "camera position")
+        if scene.camera is not None:
+            for i, axis_name in enumerate("XYZ"):
+                drive(eye.inputs[i], "default_value", -1, "v",
+                      [Var("v", scene.camera, transform=f"LOC_{axis_name}")])
+        tree.links.new(eye.outputs[0], group_out.inputs["eye"])
     return tree
+
+
+_GROUP_NODE = {SHADER_TREE: "ShaderNodeGroup", GEOMETRY_TREE: "GeometryNodeGroup"}
+
+
+def bind_sources(tree: bpy.types.NodeTree, scene: bpy.types.Scene, sources: list[LightSource],
+                 needed: set[str], cache: dict[str, bpy.types.NodeTree]) -> dict[str, object]:
+    """Add the scene's and the lights' source group nodes to ``tree`` (only those the
+    expression reads) and return the model's input names bound to their sockets. ``cache``
+    holds the source groups already built in this pass, by name."""
+    tree_type = tree.bl_idname
+
+    def group_node(group: bpy.types.NodeTree, label: str, y: float) -> bpy.types.Node:
+        node = tree.nodes.new(_GROUP_NODE[tree_type])
+        node.node_tree = group
+        node.location, node.label = (-600.0, y), label
+        return node
+
+    def cached(name: str, build) -> bpy.types.NodeTree:
+        if name not in cache:
+            cache[name] = build()
+        return cache[name]
+
+    bind: dict[str, object] = {}
+    scene_fields = {s.name for s in SCENE_OUTPUTS_VERTEX}
+    if needed & scene_fields:
+        group = cached(scene_group_name(scene, tree_type),
+                       lambda: build_scene_group(scene, tree_type))
+        node = group_node(group, "GL Scene", -350.0)
+        bind.update({s.name: s for s in node.outputs})
+    for i, source in enumerate(sources):
+        if not any(name.startswith(f"L{i}_") for name in needed):
+            continue
+        group = cached(light_group_name(source.object, tree_type),
+                       lambda source=source: build_light_group(source, tree_type))
+        node = group_node(group, source.object.name, -550.0 - 300.0 * i)
+        bind.update({f"L{i}_{s.name}": s for s in node.outputs})
+    return bind

@@ -1,0 +1,181 @@
+#!/usr/bin/env bash
+# GL Lighting development entry point.
+#
+#   ./dev.sh test [pytest args]   run tests/ under every bpy in ${GL_BPY_VERSIONS:-5.0.1 4.2.23}
+#   ./dev.sh render [args]        python -m sample_scenes.render_main [args]   (bpy 5.0.1)
+#   ./dev.sh lint [ruff args]     ruff check                                   (bpy 5.0.1 venv)
+#   ./dev.sh build [args]         build + validate the extension zip into dist/ (bpy 5.0.1)
+#   ./dev.sh venv [version]       only create/update .venv/bpy-<version>; print its path
+#
+# Each bpy version gets its own virtual environment, .venv/bpy-<version>, created with
+# ${GL_PYTHON:-python3.11} and filled from tools/requirements-<version>.txt. It is reused as long
+# as a stamp file says the requirements (and the Python) did not change.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+cd "$ROOT"
+
+PYTHON="${GL_PYTHON:-python3.11}"
+DEFAULT_BPY="5.0.1"
+BPY_VERSIONS="${GL_BPY_VERSIONS:-5.0.1 4.2.23}"
+
+say() { printf '%s\n' "dev.sh: $*" >&2; }
+die() { say "ERROR: $*"; exit 1; }
+
+usage() {
+    sed -n '2,12p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+}
+
+# ensure_venv VERSION [EXTRA_REQUIREMENTS_FILE...]
+# Create or reuse .venv/bpy-VERSION with tools/requirements-VERSION.txt (+ extras) installed.
+ensure_venv() {
+    local version="$1"
+    shift
+    local venv=".venv/bpy-${version}"
+    local reqs=("tools/requirements-${version}.txt" "$@")
+    local req
+    for req in "${reqs[@]}"; do
+        [[ -f "$req" ]] || die "no $req (supported bpy versions: $(supported_versions))"
+    done
+    command -v "$PYTHON" >/dev/null 2>&1 || die "$PYTHON not found (set GL_PYTHON to a Python 3.11)"
+
+    # What the environment is made of: the Python and the requirement files' contents.
+    local want
+    want="$("$PYTHON" -c 'import sys; print(sys.version)' 2>/dev/null | head -n1)"
+    for req in "${reqs[@]}"; do
+        want+=$'\n'"$req $(sha256sum "$req" | cut -d' ' -f1)"
+    done
+
+    local stamp_name="gl-requirements.stamp"
+    [[ $# -gt 0 ]] && stamp_name="gl-requirements$(printf -- '-%s' "${@##*/}").stamp"
+    local stamp="$venv/$stamp_name"
+
+    if [[ -x "$venv/bin/python" ]] && "$venv/bin/python" -c 'import sys' >/dev/null 2>&1; then
+        if [[ -f "$stamp" && "$(cat "$stamp")" == "$want" ]]; then
+            say "reusing $venv (requirements unchanged)"
+            return 0
+        fi
+        say "updating $venv …"
+    else
+        say "setting up $venv …"
+        rm -rf "$venv"
+        mkdir -p .venv
+        "$PYTHON" -m venv "$venv" || die "could not create $venv with $PYTHON"
+    fi
+    rm -f "$stamp"
+    local args=()
+    for req in "${reqs[@]}"; do args+=(-r "$req"); done
+    say "installing ${reqs[*]} into $venv (bpy is a large download the first time) …"
+    "$venv/bin/python" -m pip install -qq --disable-pip-version-check "${args[@]}" \
+        || die "pip install failed for $venv"
+    printf '%s' "$want" >"$stamp"
+    say "$venv ready"
+}
+
+supported_versions() {
+    local f out=""
+    for f in tools/requirements-[0-9]*.txt; do
+        f="${f#tools/requirements-}"
+        out+="${f%.txt} "
+    done
+    printf '%s' "${out% }"
+}
+
+venv_python() { printf '%s' "$ROOT/.venv/bpy-$1/bin/python"; }
+
+cmd_test() {
+    local version rc line
+    local -a summary=()
+    local total_passed=0 total_failed=0 total_skipped=0 failed_versions=0
+    local report_dir
+    report_dir="$(mktemp -d)"
+    # shellcheck disable=SC2064
+    trap "rm -rf '$report_dir'" EXIT
+
+    # `tests` unless the arguments name test files or node ids themselves
+    local arg
+    local -a targets=(tests)
+    for arg in "$@"; do
+        if [[ "$arg" != -* && -e "${arg%%::*}" ]]; then
+            targets=()
+            break
+        fi
+    done
+
+    for version in $BPY_VERSIONS; do
+        say "=== bpy ${version} ==="
+        if ! (ensure_venv "$version"); then
+            summary+=("bpy ${version}: FAILED (could not set up .venv/bpy-${version})")
+            failed_versions=$((failed_versions + 1))
+            continue
+        fi
+        local report="$report_dir/junit-${version}.xml"
+        set +e
+        "$(venv_python "$version")" -m pytest "${targets[@]}" "$@" \
+            --junitxml="$report" -o junit_family=xunit2
+        rc=$?
+        set -e
+
+        local counts="" passed failed skipped
+        if counts="$("$(venv_python "$version")" tools/junit_counts.py "$report" 2>/dev/null)"; then
+            read -r passed failed skipped <<<"$counts"
+            total_passed=$((total_passed + passed))
+            total_failed=$((total_failed + failed))
+            total_skipped=$((total_skipped + skipped))
+            counts="${passed} passed, ${failed} failed, ${skipped} skipped"
+        else
+            counts="no report"
+        fi
+        case "$rc" in
+            0) line="ok" ;;
+            5) line="FAILED (pytest collected no tests, exit 5)" ;;
+            *) line="FAILED (pytest exit ${rc})" ;;
+        esac
+        [[ "$rc" == 0 ]] || failed_versions=$((failed_versions + 1))
+        summary+=("bpy ${version}: ${line} — ${counts}")
+    done
+
+    echo
+    echo "==== dev.sh test summary ===="
+    for line in "${summary[@]}"; do echo "$line"; done
+    echo "total: ${total_passed} passed, ${total_failed} failed, ${total_skipped} skipped"
+    [[ "$failed_versions" == 0 ]]
+}
+
+cmd_render() {
+    ensure_venv "$DEFAULT_BPY"
+    exec "$(venv_python "$DEFAULT_BPY")" -m sample_scenes.render_main "$@"
+}
+
+cmd_lint() {
+    ensure_venv "$DEFAULT_BPY" tools/requirements-lint.txt
+    exec "$ROOT/.venv/bpy-$DEFAULT_BPY/bin/ruff" check "$@"
+}
+
+cmd_build() {
+    ensure_venv "$DEFAULT_BPY"
+    exec "$(venv_python "$DEFAULT_BPY")" tools/build_extension.py "$@"
+}
+
+cmd_venv() {
+    local version="${1:-$DEFAULT_BPY}"
+    ensure_venv "$version"
+    printf '%s\n' "$ROOT/.venv/bpy-$version"
+}
+
+main() {
+    local cmd="${1:-}"
+    [[ $# -gt 0 ]] && shift
+    case "$cmd" in
+        test) cmd_test "$@" ;;
+        render) cmd_render "$@" ;;
+        lint) cmd_lint "$@" ;;
+        build) cmd_build "$@" ;;
+        venv) cmd_venv "$@" ;;
+        -h | --help | help) usage ;;
+        "") usage; exit 2 ;;
+        *) say "unknown command: $cmd"; usage >&2; exit 2 ;;
+    esac
+}
+
+main "$@"

@@ -1,0 +1,207 @@
+"""Per-vertex (Gouraud) and per-face (flat) shading: the same equation as the shader groups,
+emitted into a Geometry Nodes group that stores the lit colour as an attribute.
+
+GL_SMOOTH lights every vertex and interpolates the colours across the primitive; GL_FLAT
+gives each primitive one colour (OpenGL ES 1.1 §2.12.7 "Flatshading"). Here GOURAUD stores
+``gl_lighting_color`` on the face-corner domain (a corner takes its vertex's position and
+its own, possibly split, normal), FLAT on the face domain (position: the mean of the face's
+corners; normal: the face normal). With two-sided lighting ``gl_lighting_color_back`` holds
+the colour lit with the reversed normal, and the material picks by facing.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from typing import Literal
+
+import bpy
+
+from . import model
+from .drivers import Var, drive, prop_path
+from .expr import VECTOR, Expr, input_, inputs_of, labelled, normalize
+from .interface import SocketSpec, ensure_group, group_io
+from .node_builder import connect, emit
+from .parameters import MATERIAL_PARAMETERS
+from .sources import GEOMETRY_TREE, SHADER_TREE, LightSource, bind_sources
+
+VERTEX_PREFIX = "GL Vertex Model · "
+ATTRIBUTE_PREFIX = "GL Attribute Color"
+FRONT, BACK = "gl_lighting_color", "gl_lighting_color_back"
+Shading = Literal["FLAT", "GOURAUD"]
+DOMAIN = {"FLAT": "FACE", "GOURAUD": "CORNER"}
+
+
+def vertex_group_name(scene_features: model.SceneFeatures,
+                      materials: list[tuple[bpy.types.Material | None, model.MaterialFeatures]],
+                      sources: list[LightSource], shading: Shading) -> str:
+    identity = repr((scene_features, [(m.name_full if m else None, f) for m, f in materials],
+                     [(s.object.name, s.mode) for s in sources], shading))
+    digest = hashlib.sha1(identity.encode()).hexdigest()[:6]
+    return f"{VERTEX_PREFIX}{shading.lower()} · {len(materials)} slots · {digest}"
+
+
+def _material_values(tree: bpy.types.NodeTree, material: bpy.types.Material, prefix: str,
+                     needed: set[str], y: float) -> dict[str, object]:
+    """Driven nodes carrying one material's GL values into the tree."""
+    bind: dict[str, object] = {}
+    for row, parameter in enumerate(p for p in MATERIAL_PARAMETERS
+                                    if f"{prefix}_{p.name}" in needed):
+        if parameter.is_color:
+            node = tree.nodes.new("ShaderNodeCombineXYZ")
+            for i in range(3):
+                drive(node.inputs[i], "default_value", -1, "v",
+                      [Var("v", material, prop_path(parameter.key, i))])
+        else:
+            node = tree.nodes.new("ShaderNodeValue")
+            drive(node.outputs[0], "default_value", -1, "v",
+                  [Var("v", material, prop_path(parameter.key))])
+        node.label = f"{material.name}: {parameter.label}"
+        node.location = (-900.0, y - 140.0 * row)
+        bind[f"{prefix}_{parameter.name}"] = node.outputs[0]
+    return bind
+
+
+def _corner_normal(tree: bpy.types.NodeTree) -> bpy.types.NodeSocket:
+    """The normal of a face corner. Blender 5.0's Normal field gives it on the corner domain
+    (split and custom normals included); 4.2's gives the face normal there, so on 4.2 a
+    smooth face takes its vertices' normals and a flat face its own (sharp edges and custom
+    normals are not seen on 4.2)."""
+    normal = tree.nodes.new("GeometryNodeInputNormal")
+    if bpy.app.version >= (5, 0, 0):
+        return normal.outputs[0]
+    on_points = tree.nodes.new("GeometryNodeFieldOnDomain")
+    on_points.data_type, on_points.domain = "FLOAT_VECTOR", "POINT"
+    tree.links.new(normal.outputs[0], on_points.inputs[0])
+    smooth = tree.nodes.new("GeometryNodeInputShadeSmooth")
+    switch = tree.nodes.new("GeometryNodeSwitch")
+    switch.input_type = "VECTOR"
+    tree.links.new(smooth.outputs[0], switch.inputs["Switch"])
+    tree.links.new(normal.outputs[0], switch.inputs["False"])
+    tree.links.new(on_points.outputs[0], switch.inputs["True"])
+    for i, node in enumerate((normal, on_points, smooth, switch)):
+        node.location = (-1400.0 + 150.0 * i, -500.0)
+    return switch.outputs[0]
+
+
+def _world_surface(tree: bpy.types.NodeTree, shading: Shading) -> dict[str, object]:
+    """World-space position and normal of the evaluated point: the self object's matrix M
+    for positions, its inverse transpose for normals (so non-uniform and negative scale
+    come out right)."""
+    self_object = tree.nodes.new("GeometryNodeSelfObject")
+    info = tree.nodes.new("GeometryNodeObjectInfo")
+    info.transform_space = "ORIGINAL"
+    tree.links.new(self_object.outputs[0], info.inputs["Object"])
+    position = tree.nodes.new("GeometryNodeInputPosition")
+    if shading == "GOURAUD":
+        normal = _corner_normal(tree)
+    else:
+        normal = tree.nodes.new("GeometryNodeInputNormal").outputs[0]
+    to_world = tree.nodes.new("FunctionNodeTransformPoint")
+    tree.links.new(position.outputs[0], to_world.inputs[0])
+    tree.links.new(info.outputs["Transform"], to_world.inputs[1])
+    inverse = tree.nodes.new("FunctionNodeInvertMatrix")
+    transpose = tree.nodes.new("FunctionNodeTransposeMatrix")
+    tree.links.new(info.outputs["Transform"], inverse.inputs[0])
+    tree.links.new(inverse.outputs[0], transpose.inputs[0])
+    normal_to_world = tree.nodes.new("FunctionNodeTransformDirection")
+    tree.links.new(normal, normal_to_world.inputs[0])
+    tree.links.new(transpose.outputs[0], normal_to_world.inputs[1])
+    for i, node in enumerate((self_object, info, position, to_world, inverse, transpose,
+                              normal_to_world)):
+        node.location = (-1400.0 + 150.0 * (i % 4), 400.0 - 200.0 * (i // 4))
+    return {"position": to_world.outputs[0], "world_normal": normal_to_world.outputs[0]}
+
+
+def _select_by_material(tree: bpy.types.NodeTree, colors: list, x: float):
+    """One colour per face by its material index (Index Switch), or the only colour."""
+    if len(colors) == 1:
+        return colors[0]
+    switch = tree.nodes.new("GeometryNodeIndexSwitch")
+    switch.data_type = "RGBA"
+    while len(switch.inputs) - 1 < len(colors):
+        switch.index_switch_items.new()
+    index = tree.nodes.new("GeometryNodeInputMaterialIndex")
+    tree.links.new(index.outputs[0], switch.inputs[0])
+    for k, color in enumerate(colors):
+        connect(tree, color, switch.inputs[k + 1])
+    switch.location, index.location = (x, 0.0), (x - 200.0, 200.0)
+    return switch.outputs[0]
+
+
+def build_vertex_group(scene: bpy.types.Scene, scene_features: model.SceneFeatures,
+                       materials: list[tuple[bpy.types.Material | None,
+                                             model.MaterialFeatures]],
+                       sources: list[LightSource], shading: Shading,
+                       cache: dict[str, bpy.types.NodeTree]) -> bpy.types.NodeTree:
+    """The Geometry Nodes group that lights every vertex (GOURAUD) or face (FLAT) of a mesh
+    whose material slots hold ``materials`` (a None slot gets GL's default material)."""
+    front_n = labelled(normalize(input_("world_normal", VECTOR)), "n")
+    sides: list[tuple[str, Expr]] = [(FRONT, front_n)]
+    if scene_features.two_sided:
+        sides.append((BACK, labelled(-front_n, "−n")))
+    position = input_("position", VECTOR)
+    if scene_features.local_viewer:
+        view = labelled(normalize(input_("eye", VECTOR) - position), "v")
+    else:
+        view = input_("view_axis", VECTOR)
+    outputs: list[Expr] = []
+    for _, normal in sides:
+        surface = model.Surface(position=position, normal=normal, view=view)
+        outputs += [model.material_color(scene_features, features, surface, prefix=f"m{k}")
+                    for k, (_, features) in enumerate(materials)]
+    needed = inputs_of(outputs)
+
+    name = vertex_group_name(scene_features, materials, sources, shading)
+    geometry = SocketSpec("Geometry", "geometry")
+    tree = ensure_group(name, GEOMETRY_TREE, [geometry], [geometry])
+    group_in, group_out = group_io(tree, 0.0)
+    group_in.location = (-1600.0, 600.0)
+    bind = _world_surface(tree, shading)
+    bind.update(bind_sources(tree, scene, sources, needed, cache))
+    for k, (material, _) in enumerate(materials):
+        if material is not None:
+            bind.update(_material_values(tree, material, f"m{k}", needed, -800.0 * k))
+        else:  # an empty slot renders with GL's default material
+            bind.update({f"m{k}_{p.name}": p.default for p in MATERIAL_PARAMETERS})
+    emitted = emit(tree, outputs, bind, origin=(-400.0, 0.0))
+    right = max((n.location.x for n in emitted.nodes), default=0.0) + 250.0
+
+    geometry_socket = group_in.outputs["Geometry"]
+    per_side = len(materials)
+    for s, (attribute, _) in enumerate(sides):
+        colors = emitted.sources[s * per_side:(s + 1) * per_side]
+        store = tree.nodes.new("GeometryNodeStoreNamedAttribute")
+        store.data_type, store.domain = "FLOAT_COLOR", DOMAIN[shading]
+        store.inputs["Name"].default_value = attribute
+        store.location = (right + 250.0 + 200.0 * s, 0.0)
+        tree.links.new(geometry_socket, store.inputs["Geometry"])
+        connect(tree, _select_by_material(tree, colors, right), store.inputs["Value"])
+        geometry_socket = store.outputs["Geometry"]
+    tree.links.new(geometry_socket, group_out.inputs["Geometry"])
+    group_out.location = (right + 700.0, 0.0)
+    return tree
+
+
+def build_attribute_group(two_sided: bool) -> bpy.types.NodeTree:
+    """The shader side of GOURAUD/FLAT: the stored colour, front or back by facing."""
+    name = ATTRIBUTE_PREFIX + (" · two-sided" if two_sided else "")
+    tree = ensure_group(name, SHADER_TREE, [], [SocketSpec("Color", "color", "GL lit colour")])
+    _, group_out = group_io(tree, 400.0)
+    front = tree.nodes.new("ShaderNodeAttribute")
+    front.attribute_type, front.attribute_name = "GEOMETRY", FRONT
+    if not two_sided:
+        tree.links.new(front.outputs["Color"], group_out.inputs["Color"])
+        return tree
+    back = tree.nodes.new("ShaderNodeAttribute")
+    back.attribute_type, back.attribute_name = "GEOMETRY", BACK
+    geometry = tree.nodes.new("ShaderNodeNewGeometry")
+    mix = tree.nodes.new("ShaderNodeMix")
+    mix.data_type = "RGBA"
+    by_id = {s.identifier: s for s in mix.inputs}
+    tree.links.new(geometry.outputs["Backfacing"], by_id["Factor_Float"])
+    tree.links.new(front.outputs["Color"], by_id["A_Color"])
+    tree.links.new(back.outputs["Color"], by_id["B_Color"])
+    result = next(s for s in mix.outputs if s.identifier == "Result_Color")
+    tree.links.new(result, group_out.inputs["Color"])
+    back.location, geometry.location, mix.location = (0.0, -250.0), (0.0, 250.0), (220.0, 0.0)
+    return tree

@@ -1,0 +1,1 @@
+"""Development tools for GL Lighting (not shipped in the extension zip)."""
