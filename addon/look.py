@@ -74,7 +74,7 @@ def _collect(objects: Iterable[bpy.types.Object], report: Report
     return list(materials.values()), lit
 
 
-def _check_scene(scene: bpy.types.Scene) -> None:
+def check_scene(scene: bpy.types.Scene) -> None:
     if scene.camera is None and not scene.gl_lighting.local_viewer:
         raise LookError("The scene has no camera, which the non-local viewer needs (GL's "
                         "eye direction): add a camera or turn on Local Viewer")
@@ -127,7 +127,7 @@ def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
 
 def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None) -> Report:
     """Give the objects (default: every object of the scene) the GL look."""
-    _check_scene(scene)
+    check_scene(scene)
     report = Report()
     materials, lit = _collect(scene.objects if objects is None else objects, report)
     if not materials:
@@ -162,7 +162,7 @@ def update(scene: bpy.types.Scene) -> Report:
     report = Report()
     materials, objects = applied_objects(scene)
     if materials:
-        _check_scene(scene)
+        check_scene(scene)
         _build(scene, materials, objects, report)
     return report
 

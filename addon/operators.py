@@ -57,7 +57,38 @@ class GL_LIGHTING_OT_revert(bpy.types.Operator):
         return {"FINISHED"}
 
 
-classes = (GL_LIGHTING_OT_apply, GL_LIGHTING_OT_revert)
+class GL_LIGHTING_OT_set_shading(bpy.types.Operator):
+    """Choose where the GL equation is evaluated: per face, per vertex or per pixel"""
+
+    bl_idname = "gl_lighting.set_shading"
+    bl_label = "Set GL Shading"
+    bl_options = {"REGISTER", "UNDO"}
+
+    mode: bpy.props.EnumProperty(
+        name="Shading", default="PHONG",
+        items=[("FLAT", "Flat", "GL_FLAT: one colour per face, lit at its centre"),
+               ("GOURAUD", "Gouraud", "GL_SMOOTH: lit per vertex, colours interpolated"),
+               ("PHONG", "Phong", "Lit per pixel with the interpolated normal")])
+
+    def execute(self, context: bpy.types.Context) -> set[str]:
+        scene = context.scene
+        settings = scene.gl_lighting
+        if settings.is_applied:
+            try:
+                look.check_scene(scene)
+            except look.LookError as error:
+                self.report({"ERROR"}, str(error))
+                return {"CANCELLED"}
+        settings.shading = self.mode  # its update rebuilds an applied scene
+        if settings.is_applied:
+            self.report({"INFO"}, f"GL Lighting: {self.mode.lower()} shading")
+        else:
+            self.report({"INFO"}, f"GL Lighting: {self.mode.lower()} shading once the GL look "
+                                  "is applied")
+        return {"FINISHED"}
+
+
+classes = (GL_LIGHTING_OT_apply, GL_LIGHTING_OT_revert, GL_LIGHTING_OT_set_shading)
 
 
 def register() -> None:

@@ -1,0 +1,234 @@
+"""FLAT and GOURAUD shading: the stored colours equal the float64 reference at the face
+centres / face corners, a rendered Gouraud pixel is the barycentric interpolation of its
+triangle's corner colours, the colours follow a moving light, and switching back to PHONG
+removes what the per-vertex modes added."""
+
+from __future__ import annotations
+
+import math
+
+import bpy
+import exact_render
+import gl_reference as ref
+import numpy as np
+import pytest
+
+TOLERANCE = 1e-5
+
+
+def _material(name: str, **values) -> bpy.types.Material:
+    material = bpy.data.materials.new(name)
+    if bpy.app.version < (5, 0, 0):
+        material.use_nodes = True
+    for key, value in values.items():
+        setattr(material.gl_lighting, key, value)
+    return material
+
+
+def _link(obj: bpy.types.Object) -> bpy.types.Object:
+    bpy.context.scene.collection.objects.link(obj)
+    return obj
+
+
+def _camera() -> bpy.types.Object:
+    cam = _link(bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera")))
+    cam.location = (0.3, -7.0, 1.2)
+    cam.rotation_euler = (math.radians(82), 0.0, math.radians(2))
+    bpy.context.scene.camera = cam
+    return cam
+
+
+def _light(kind: str, location, rotation=(0.0, 0.0, 0.0), **values) -> bpy.types.Object:
+    obj = _link(bpy.data.objects.new(kind.title(), bpy.data.lights.new(kind.title(), kind)))
+    obj.location, obj.rotation_euler = location, rotation
+    for key, value in values.items():
+        setattr(obj.data.gl_lighting, key, value)
+    return obj
+
+
+def _ref_light(obj: bpy.types.Object, **extra) -> dict:
+    m = obj.matrix_world
+    cutoff = math.degrees(obj.data.spot_size / 2) if obj.data.type == "SPOT" else 180.0
+    gl = obj.data.gl_lighting
+    return ref.light(obj.data.type, position=np.array(m.translation), axis=np.array(m.col[2][:3]),
+                     ambient=np.array(gl.ambient), diffuse=np.array(gl.diffuse),
+                     specular=np.array(gl.specular), constant=gl.constant_attenuation,
+                     linear=gl.linear_attenuation, quadratic=gl.quadratic_attenuation,
+                     spot_cutoff=cutoff, spot_exponent=gl.spot_exponent, **extra)
+
+
+def _ref_material(material: bpy.types.Material) -> dict:
+    gl = material.gl_lighting
+    return ref.material(ambient=np.array(gl.ambient), diffuse=np.array(gl.diffuse),
+                        specular=np.array(gl.specular), emission=np.array(gl.emission),
+                        shininess=gl.shininess)
+
+
+def _scene(shading: str, two_sided: bool = False, local_viewer: bool = False):
+    """A non-uniformly scaled, rotated low-poly sphere with two materials, lit by a spot,
+    a point and a sun light."""
+    scene = bpy.context.scene
+    cam = _camera()
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=12, ring_count=6, radius=1.2)
+    obj = bpy.context.active_object
+    bpy.ops.object.shade_smooth()
+    obj.scale, obj.rotation_euler = (1.4, 1.0, 0.8), (0.3, -0.2, 0.4)
+    red = _material("Red", diffuse=(0.8, 0.1, 0.1), specular=(0.9, 0.9, 0.9), shininess=24.0)
+    blue = _material("Blue", diffuse=(0.1, 0.2, 0.9), ambient=(0.1, 0.1, 0.3),
+                     emission=(0.02, 0.0, 0.05))
+    obj.data.materials.append(red)
+    obj.data.materials.append(blue)
+    for polygon in obj.data.polygons:
+        polygon.material_index = int(polygon.center.z > 0)
+    lights = [
+        _light("SPOT", (2.5, -3.0, 2.5), (math.radians(50), 0, math.radians(40)),
+               spot_exponent=3.0, quadratic_attenuation=0.03, ambient=(0.05, 0.05, 0.0)),
+        _light("POINT", (-3.0, -2.0, 1.0), linear_attenuation=0.2, diffuse=(0.3, 0.6, 0.3)),
+        _light("SUN", (0, 0, 5), (math.radians(-30), math.radians(20), 0),
+               diffuse=(0.4, 0.4, 0.5), specular=(0.5, 0.5, 0.5)),
+    ]
+    settings = scene.gl_lighting
+    settings.shading, settings.two_sided, settings.local_viewer = shading, two_sided, local_viewer
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    reference_scene = ref.scene(two_sided=two_sided, local_viewer=local_viewer)
+    return obj, cam, lights, {0: red, 1: blue}, reference_scene
+
+
+def _evaluated_mesh(obj: bpy.types.Object) -> bpy.types.Mesh:
+    return obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
+
+
+def _colors(mesh: bpy.types.Mesh, name: str) -> np.ndarray:
+    attribute = mesh.attributes[name]
+    values = np.zeros(len(attribute.data) * 4, dtype=np.float32)
+    attribute.data.foreach_get("color", values)
+    return values.reshape(-1, 4)[:, :3].astype(np.float64)
+
+
+def _expected(points, normals, material_index, backfacing, cam, lights, materials, scene_ref):
+    out = np.zeros_like(points)
+    for index, material in materials.items():
+        sel = material_index == index
+        out[sel] = ref.shade(points[sel], normals[sel], np.full(sel.sum(), backfacing),
+                             eye=np.array(cam.matrix_world.translation),
+                             view_axis=np.array(cam.matrix_world.col[2][:3]),
+                             lights=[_ref_light(o) for o in lights],
+                             material=_ref_material(material), scene=scene_ref)
+    return out
+
+
+def _world(obj, points, normals):
+    m = np.array(obj.matrix_world)
+    world_points = points @ m[:3, :3].T + m[:3, 3]
+    world_normals = normals @ np.linalg.inv(m[:3, :3])  # inverse transpose, row vectors
+    return world_points, world_normals
+
+
+def _corner_data(mesh):
+    vertices = np.array([v.co for v in mesh.vertices])
+    corner_vert = np.array([loop.vertex_index for loop in mesh.loops])
+    normals = np.array([c.vector for c in mesh.corner_normals])
+    face_of_corner = np.repeat(np.arange(len(mesh.polygons)),
+                               [p.loop_total for p in mesh.polygons])
+    material_index = np.array([p.material_index for p in mesh.polygons])[face_of_corner]
+    return vertices[corner_vert], normals, material_index
+
+
+@pytest.mark.parametrize("two_sided", [False, True])
+@pytest.mark.parametrize("local_viewer", [False, True])
+def test_gouraud_corner_colors_equal_reference(gl, two_sided, local_viewer):
+    obj, cam, lights, materials, scene_ref = _scene("GOURAUD", two_sided, local_viewer)
+    mesh = _evaluated_mesh(obj)
+    assert mesh.attributes["gl_lighting_color"].domain == "CORNER"
+    points, normals, material_index = _corner_data(mesh)
+    points, normals = _world(obj, points, normals)
+    expected = _expected(points, normals, material_index, False, cam, lights, materials,
+                         scene_ref)
+    got = _colors(mesh, "gl_lighting_color")
+    assert np.isfinite(got).all()
+    assert np.abs(got - expected).max() <= TOLERANCE
+    assert expected.std() > 0.05  # the lighting varies: the comparison means something
+    if two_sided:
+        back = _expected(points, normals, material_index, True, cam, lights, materials,
+                         scene_ref)
+        assert np.abs(_colors(mesh, "gl_lighting_color_back") - back).max() <= TOLERANCE
+        assert np.abs(back - expected).max() > 0.05
+    else:
+        assert "gl_lighting_color_back" not in mesh.attributes
+
+
+def test_flat_face_colors_equal_reference_at_face_centres(gl):
+    obj, cam, lights, materials, scene_ref = _scene("FLAT")
+    mesh = _evaluated_mesh(obj)
+    assert mesh.attributes["gl_lighting_color"].domain == "FACE"
+    vertices = np.array([v.co for v in mesh.vertices])
+    centres = np.array([vertices[list(p.vertices)].mean(axis=0) for p in mesh.polygons])
+    normals = np.array([p.normal for p in mesh.polygons])
+    material_index = np.array([p.material_index for p in mesh.polygons])
+    points, normals = _world(obj, centres, normals)
+    expected = _expected(points, normals, material_index, False, cam, lights, materials,
+                         scene_ref)
+    assert np.abs(_colors(mesh, "gl_lighting_color") - expected).max() <= TOLERANCE
+
+
+def test_colors_follow_a_moving_light_without_an_operator(gl):
+    obj, cam, lights, materials, scene_ref = _scene("GOURAUD")
+    lights[0].location = (-2.0, -3.0, -1.0)
+    lights[2].rotation_euler = (math.radians(40), 0.0, 0.0)
+    materials[0].gl_lighting.diffuse = (0.2, 0.9, 0.2)
+    bpy.context.view_layer.update()
+    mesh = _evaluated_mesh(obj)
+    points, normals, material_index = _corner_data(mesh)
+    points, normals = _world(obj, points, normals)
+    expected = _expected(points, normals, material_index, False, cam, lights, materials,
+                         scene_ref)
+    assert np.abs(_colors(mesh, "gl_lighting_color") - expected).max() <= TOLERANCE
+
+
+def test_switching_back_to_phong_removes_the_modifier_and_vertex_groups(gl):
+    obj, *_ = _scene("GOURAUD")
+    modifiers_before = [m.name for m in obj.modifiers]
+    assert modifiers_before == ["GL Lighting"]
+    assert bpy.ops.gl_lighting.set_shading(mode="FLAT") == {"FINISHED"}
+    assert [m.name for m in obj.modifiers] == ["GL Lighting"]
+    assert bpy.ops.gl_lighting.set_shading(mode="PHONG") == {"FINISHED"}
+    assert list(obj.modifiers) == []
+    names = [g.name for g in bpy.data.node_groups]
+    assert not any(n.startswith(("GL Vertex Model", "GL Attribute Color")) for n in names)
+    assert any(n.startswith("GL Model") for n in names)
+    assert not any(n.endswith((".001", ".002")) for n in names)
+
+
+def test_rendered_gouraud_pixel_is_barycentric_interpolation(gl):
+    """Cycles interpolates the corner colours linearly over each triangle: the pixel at
+    hit point P equals Σ λ_k c_k with λ the barycentric coordinates of P."""
+    scene = bpy.context.scene
+    cam = _camera()
+    mesh = bpy.data.meshes.new("Tri")
+    mesh.from_pydata([(-2.0, 0.0, -1.5), (2.2, 0.3, -1.2), (0.1, -0.4, 2.0)], [], [(0, 1, 2)])
+    obj = _link(bpy.data.objects.new("Tri", mesh))
+    obj.data.materials.append(_material("M", specular=(1, 1, 1), shininess=8.0))
+    _light("POINT", (0.5, -2.0, 0.5), quadratic_attenuation=0.3)
+    scene.gl_lighting.shading = "GOURAUD"
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    exact_render.set_up_exact_cycles(scene, 64, 48)
+    render = exact_render.render(scene)
+    covered = render.covered
+    assert covered.sum() > 300
+    evaluated = _evaluated_mesh(obj)
+    corners = _colors(evaluated, "gl_lighting_color")
+    corner_vert = [loop.vertex_index for loop in evaluated.loops]
+    m = np.array(obj.matrix_world)
+    tri = np.array([evaluated.vertices[i].co for i in corner_vert]) @ m[:3, :3].T + m[:3, 3]
+    p = render.position[covered]
+    # Barycentric coordinates of each hit point in the triangle's plane.
+    e1, e2, q = tri[1] - tri[0], tri[2] - tri[0], p - tri[0]
+    d11, d12, d22 = e1 @ e1, e1 @ e2, e2 @ e2
+    qa, qb = q @ e1, q @ e2
+    det = d11 * d22 - d12 * d12
+    l1 = (d22 * qa - d12 * qb) / det
+    l2 = (d11 * qb - d12 * qa) / det
+    weights = np.stack([1 - l1 - l2, l1, l2], axis=-1)
+    expected = weights @ corners
+    assert np.abs(render.color[covered] - expected).max() <= TOLERANCE
+    assert np.ptp(corners, axis=0).max() > 0.1  # the corners differ: interpolation shows
