@@ -203,7 +203,7 @@ def test_rendered_gouraud_pixel_is_barycentric_interpolation(gl):
     """Cycles interpolates the corner colours linearly over each triangle: the pixel at
     hit point P equals Σ λ_k c_k with λ the barycentric coordinates of P."""
     scene = bpy.context.scene
-    cam = _camera()
+    _camera()
     mesh = bpy.data.meshes.new("Tri")
     mesh.from_pydata([(-2.0, 0.0, -1.5), (2.2, 0.3, -1.2), (0.1, -0.4, 2.0)], [], [(0, 1, 2)])
     obj = _link(bpy.data.objects.new("Tri", mesh))
