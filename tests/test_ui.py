@@ -1,0 +1,511 @@
+"""The add-on's UI, headless: panels drawn into a recording layout, the Add-menu entry and its
+operator.
+
+Blender only draws panels in a window, so every panel's ``draw`` runs here on a fake
+``UILayout`` that records each call and checks it against the real ``UILayout`` RNA (method,
+keyword and icon names); every recorded ``prop(data, name)`` must then name a property that
+exists on ``data`` and every ``operator(idname)`` an operator that exists, before and after
+Apply, so a misspelt name fails here instead of drawing an empty row in Blender.
+"""
+
+from __future__ import annotations
+
+import importlib
+from types import SimpleNamespace
+
+import blender_utils
+import bpy
+import pytest
+
+UILAYOUT = bpy.types.UILayout.bl_rna
+ICONS = set(UILAYOUT.functions["prop"].parameters["icon"].enum_items.keys())
+LIGHT_TYPES = ("POINT", "SPOT", "SUN", "AREA")
+
+
+def _module(name: str):
+    """A submodule of the installed add-on, looked up now (tests may re-enable it)."""
+    return importlib.import_module(f"{blender_utils.addon_module_name}.{name}")
+
+
+def _parameters():
+    return _module("node_groups.parameters")
+
+
+# --------------------------------------------------------------------------- recording layout
+
+
+class Record:
+    def __init__(self) -> None:
+        self.props: list[SimpleNamespace] = []
+        self.operators: list[SimpleNamespace] = []
+        self.labels: list[SimpleNamespace] = []
+        self.menus: list[str] = []
+
+
+def _check_call(function: str, kwargs: dict) -> None:
+    parameters = UILAYOUT.functions[function].parameters
+    for key, value in kwargs.items():
+        assert key in parameters, f"UILayout.{function}() has no keyword {key!r}"
+        if key == "icon":
+            assert value in ICONS, f"unknown icon {value!r} in UILayout.{function}()"
+
+
+def _operator_rna(idname: str):
+    """The operator's RNA type; fails the test if no such operator is registered."""
+    module, _, name = idname.partition(".")
+    assert module and name, f"malformed operator idname {idname!r}"
+    try:
+        return getattr(getattr(bpy.ops, module), name).get_rna_type()
+    except KeyError:
+        pytest.fail(f"the UI calls operator {idname!r}, which does not exist")
+
+
+class OperatorProperties:
+    """What ``layout.operator()`` returns: only the operator's own properties can be set."""
+
+    def __init__(self, idname: str) -> None:
+        object.__setattr__(self, "_rna", _operator_rna(idname))
+        object.__setattr__(self, "values", {})
+
+    def __setattr__(self, name: str, value) -> None:
+        assert name in self._rna.properties, f"{self._rna.identifier} has no property {name!r}"
+        self.values[name] = value
+
+
+class FakeLayout:
+    """Records prop/operator/label/menu calls; sub-layouts record into the same Record."""
+
+    def __init__(self, record: Record, parent: FakeLayout | None = None) -> None:
+        object.__setattr__(self, "_record", record)
+        object.__setattr__(self, "_parent", parent)
+        object.__setattr__(self, "_settings", {})
+
+    # layout attributes (enabled, active, alert, use_property_split, ...)
+    def __setattr__(self, name: str, value) -> None:
+        assert name in UILAYOUT.properties, f"UILayout has no attribute {name!r}"
+        self._settings[name] = value
+
+    def __getattr__(self, name: str):
+        if name in UILAYOUT.properties:
+            if name in self._settings:
+                return self._settings[name]
+            if self._parent is not None:
+                return getattr(self._parent, name)
+            return UILAYOUT.properties[name].default
+        if name in UILAYOUT.functions:
+            raise NotImplementedError(f"FakeLayout does not record UILayout.{name}() yet")
+        raise AttributeError(f"UILayout has no {name!r}")
+
+    def _enabled(self) -> bool:
+        here = self._settings.get("enabled", True)
+        return here and (self._parent is None or self._parent._enabled())
+
+    def _sub(self, function: str, kwargs: dict) -> FakeLayout:
+        _check_call(function, kwargs)
+        return FakeLayout(self._record, self)
+
+    def row(self, **kwargs):
+        return self._sub("row", kwargs)
+
+    def column(self, **kwargs):
+        return self._sub("column", kwargs)
+
+    def box(self, **kwargs):
+        return self._sub("box", kwargs)
+
+    def split(self, **kwargs):
+        return self._sub("split", kwargs)
+
+    def grid_flow(self, **kwargs):
+        return self._sub("grid_flow", kwargs)
+
+    def column_flow(self, **kwargs):
+        return self._sub("column_flow", kwargs)
+
+    def prop(self, data, property, **kwargs) -> None:  # noqa: A002 (UILayout's own name)
+        _check_call("prop", kwargs)
+        self._record.props.append(SimpleNamespace(data=data, name=property, kwargs=kwargs,
+                                                  enabled=self._enabled()))
+
+    def operator(self, operator, **kwargs) -> OperatorProperties:
+        _check_call("operator", kwargs)
+        properties = OperatorProperties(operator)
+        self._record.operators.append(SimpleNamespace(idname=operator, kwargs=kwargs,
+                                                      properties=properties))
+        return properties
+
+    def label(self, **kwargs) -> None:
+        _check_call("label", kwargs)
+        self._record.labels.append(SimpleNamespace(text=kwargs.get("text", ""),
+                                                   icon=kwargs.get("icon", "NONE")))
+
+    def menu(self, menu, **kwargs) -> None:
+        _check_call("menu", kwargs)
+        self._record.menus.append(menu)
+
+    def separator(self, **kwargs) -> None:
+        _check_call("separator", kwargs)
+
+
+# --------------------------------------------------------------------------- scene and drawing
+
+
+def _link(name: str, data) -> bpy.types.Object:
+    obj = bpy.data.objects.new(name, data)
+    bpy.context.scene.collection.objects.link(obj)
+    return obj
+
+
+def _material(name: str = "Plastic") -> bpy.types.Material:
+    material = bpy.data.materials.new(name)
+    if bpy.app.version < (5, 0, 0):
+        material.use_nodes = True
+    return material
+
+
+def _cube_with(material: bpy.types.Material) -> bpy.types.Object:
+    mesh = bpy.data.meshes.new("Cube")
+    mesh.from_pydata([(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0)], [], [(0, 1, 2, 3)])
+    mesh.materials.append(material)
+    obj = _link("Cube", mesh)
+    bpy.context.view_layer.objects.active = obj
+    return obj
+
+
+def build_scene() -> SimpleNamespace:
+    scene = bpy.context.scene
+    camera = _link("Camera", bpy.data.cameras.new("Camera"))
+    camera.location = (0.0, -5.0, 1.0)
+    scene.camera = camera
+    lights = {t: _link(f"Light {t}", bpy.data.lights.new(f"Light {t}", t)) for t in LIGHT_TYPES}
+    material = _material()
+    cube = _cube_with(material)
+    return SimpleNamespace(scene=scene, camera=camera, lights=lights, material=material,
+                           cube=cube)
+
+
+def context_for(scene: bpy.types.Scene, obj: bpy.types.Object | None) -> SimpleNamespace:
+    """What the Properties editor gives a panel for ``obj``'s tabs."""
+    data = obj.data if obj is not None else None
+    return SimpleNamespace(
+        scene=scene, view_layer=bpy.context.view_layer, object=obj, active_object=obj,
+        light=data if isinstance(data, bpy.types.Light) else None,
+        camera=data if isinstance(data, bpy.types.Camera) else None,
+        mesh=data if isinstance(data, bpy.types.Mesh) else None,
+        material=obj.active_material if obj is not None else None,
+        space_data=SimpleNamespace(type="PROPERTIES"), region=None,
+        preferences=bpy.context.preferences,
+    )
+
+
+def panel_classes() -> list[type]:
+    """Every Panel subclass that this add-on registered."""
+    prefix = blender_utils.addon_module_name + "."
+    found = [cls for cls in bpy.types.Panel.__subclasses__()
+             if cls.__module__.startswith(prefix) and cls.is_registered]
+    assert found, "the add-on registered no panels"
+    return found
+
+
+def panel(idname: str) -> type:
+    cls = getattr(bpy.types, idname, None)
+    assert cls is not None, f"panel {idname} is not registered"
+    return cls
+
+
+def draw(panel_cls: type, context) -> Record:
+    record = Record()
+    panel_cls.draw(SimpleNamespace(layout=FakeLayout(record)), context)
+    return record
+
+
+def every_draw(scene_data: SimpleNamespace) -> list[tuple[str, Record]]:
+    """Each panel drawn for each object it polls true for."""
+    drawn = []
+    objects = [scene_data.camera, scene_data.cube, *scene_data.lights.values()]
+    for cls in panel_classes():
+        for obj in objects:
+            context = context_for(scene_data.scene, obj)
+            if cls.poll(context):
+                drawn.append((f"{cls.__name__} for {obj.name}", draw(cls, context)))
+    return drawn
+
+
+def assert_names_exist(where: str, record: Record) -> None:
+    for call in record.props:
+        if call.name.startswith('["'):
+            assert call.name.endswith('"]'), f"{where}: malformed path {call.name!r}"
+            key = call.name[2:-2]
+            assert key in call.data, f"{where}: {call.data!r} has no custom property {key!r}"
+        else:
+            assert call.name in call.data.bl_rna.properties, \
+                f"{where}: {call.data.bl_rna.identifier} has no property {call.name!r}"
+    for call in record.operators:
+        _operator_rna(call.idname)
+
+
+def _keys(ids) -> dict[str, set[str]]:
+    """Custom properties of each ID; not 4.2's storage of the registered ``gl_lighting``
+    pointer, which Blender itself creates on first access (5.0 keeps it elsewhere)."""
+    return {id_.name_full: set(id_.keys()) - {"gl_lighting"} for id_ in ids}
+
+
+# --------------------------------------------------------------------------- panels
+
+
+def test_addon_registers_three_panels(gl):
+    contexts = {cls.bl_context for cls in panel_classes()}
+    assert contexts == {"scene", "data", "material"}
+    for cls in panel_classes():
+        assert cls.bl_label == "GL Lighting"
+        assert (cls.bl_space_type, cls.bl_region_type) == ("PROPERTIES", "WINDOW")
+
+
+@pytest.mark.parametrize("applied", [False, True], ids=["before_apply", "after_apply"])
+def test_every_drawn_property_and_operator_exists(gl, applied):
+    scene_data = build_scene()
+    if applied:
+        assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    drawn = every_draw(scene_data)
+    drawn_panels = {where.split(" ")[0] for where, _ in drawn}
+    assert drawn_panels == {cls.__name__ for cls in panel_classes()}
+    assert sum(len(r.props) for _, r in drawn) > 20
+    for where, record in drawn:
+        assert_names_exist(where, record)
+
+
+def test_values_use_the_custom_property_once_it_exists(gl):
+    parameters = _parameters()
+    scene_data = build_scene()
+    light = scene_data.lights["SPOT"].data  # a spot draws every light value
+    context = context_for(scene_data.scene, scene_data.lights["SPOT"])
+
+    before = draw(panel("DATA_PT_gl_lighting_light"), context)
+    proxies = {c.name for c in before.props if c.data == light.gl_lighting}
+    assert {p.name for p in parameters.LIGHT_PARAMETERS} <= proxies
+    assert not any(c.name.startswith('["') for c in before.props)
+
+    light.gl_lighting.diffuse = (0.5, 0.25, 1.0)  # creates ["gl_diffuse"] only
+    middle = draw(panel("DATA_PT_gl_lighting_light"), context)
+    assert any(c.data == light and c.name == '["gl_diffuse"]' for c in middle.props)
+    assert not any(c.data == light.gl_lighting and c.name == "diffuse" for c in middle.props)
+    assert any(c.data == light.gl_lighting and c.name == "ambient" for c in middle.props)
+
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    for obj, idname, id_, table in (
+            (scene_data.lights["SPOT"], "DATA_PT_gl_lighting_light", light,
+             parameters.LIGHT_PARAMETERS),
+            (scene_data.cube, "MATERIAL_PT_gl_lighting", scene_data.material,
+             parameters.MATERIAL_PARAMETERS),
+            (scene_data.cube, "SCENE_PT_gl_lighting", scene_data.scene,
+             parameters.SCENE_PARAMETERS)):
+        record = draw(panel(idname), context_for(scene_data.scene, obj))
+        custom = {c.name for c in record.props if c.data == id_}
+        assert {f'["{p.key}"]' for p in table} <= custom, idname
+        labels = {c.kwargs.get("text") for c in record.props if c.data == id_}
+        assert {p.label for p in table} <= labels, idname
+        proxy_names = {c.name for c in record.props if c.data == id_.gl_lighting}
+        assert not proxy_names & {p.name for p in table}, idname
+
+
+def test_scene_panel_draws_apply_revert_and_switches(gl):
+    scene_data = build_scene()
+    record = draw(panel("SCENE_PT_gl_lighting"), context_for(scene_data.scene, None))
+    idnames = [c.idname for c in record.operators]
+    assert "gl_lighting.apply" in idnames and "gl_lighting.revert" in idnames
+    assert any(c.properties.values.get("selected_only") is True for c in record.operators)
+    drawn = {c.name for c in record.props if c.data == scene_data.scene.gl_lighting}
+    assert {"local_viewer", "two_sided", "specular_model", "clamp", "shading"} <= drawn
+    assert not any("nodes to every material" in label.text for label in record.labels)
+
+
+def test_material_panel_draws_apply_revert_and_node_count(gl):
+    scene_data = build_scene()
+    context = context_for(scene_data.scene, scene_data.cube)
+    before = draw(panel("MATERIAL_PT_gl_lighting"), context)
+    assert {"gl_lighting.apply", "gl_lighting.revert"} <= {c.idname for c in before.operators}
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    after = draw(panel("MATERIAL_PT_gl_lighting"), context)
+    counts = [c for c in after.props
+              if c.data == scene_data.material.gl_lighting and c.name == "node_count"]
+    assert counts, "node count not drawn"
+    assert scene_data.material.bl_rna.properties["gl_lighting"].fixed_type \
+        .properties["node_count"].is_readonly
+    assert scene_data.material.gl_lighting.node_count > 0
+
+
+def test_light_panel_per_type(gl):
+    scene_data = build_scene()
+    records = {t: draw(panel("DATA_PT_gl_lighting_light"),
+                       context_for(scene_data.scene, obj))
+               for t, obj in scene_data.lights.items()}
+
+    area = records["AREA"]
+    assert any("no OpenGL counterpart" in c.text and "ignored" in c.text and c.icon == "ERROR"
+               for c in area.labels)
+    assert not area.props, "area lights are ignored: no GL values to edit"
+
+    spot = records["SPOT"]
+    assert any("Blend" in c.text and "ignored" in c.text for c in spot.labels)
+    cutoff = [c for c in spot.props if c.name == "spot_cutoff"]
+    assert cutoff and cutoff[0].data == scene_data.lights["SPOT"].data.gl_lighting
+    assert any(c.name == "spot_exponent" for c in spot.props)
+    assert any(c.name == "constant_attenuation" for c in spot.props)
+
+    sun = records["SUN"]
+    assert not any("attenuation" in c.name for c in sun.props)
+    assert not any(c.name in {"spot_exponent", "spot_cutoff"} for c in sun.props)
+    for t in ("POINT", "SPOT", "SUN"):
+        assert any(c.name == "mode" for c in records[t].props), t
+        assert not any("no OpenGL counterpart" in c.text for c in records[t].labels), t
+
+
+def test_light_panel_physical_mode_greys_out_classic_values(gl):
+    scene_data = build_scene()
+    obj = scene_data.lights["POINT"]
+    context = context_for(scene_data.scene, obj)
+    classic = draw(panel("DATA_PT_gl_lighting_light"), context)
+    values = [c for c in classic.props if c.name == "diffuse"]
+    assert values and all(c.enabled for c in values)
+    assert not any("Derived" in c.text for c in classic.labels)
+
+    obj.data.gl_lighting.mode = "PHYSICAL"
+    physical = draw(panel("DATA_PT_gl_lighting_light"), context)
+    assert any("Derived" in c.text for c in physical.labels)
+    names = {p.name for p in _parameters().LIGHT_PARAMETERS}
+    greyed = [c for c in physical.props if c.name in names]
+    assert greyed and not any(c.enabled for c in greyed)
+    assert [c.enabled for c in physical.props if c.name == "mode"] == [True]
+
+
+def test_more_than_eight_lights_shows_a_cost_note(gl):
+    scene_data = build_scene()  # 3 GL lights + 1 area light
+
+    def noted() -> dict[str, bool]:
+        result = {}
+        for idname, obj in (("SCENE_PT_gl_lighting", None),
+                            ("DATA_PT_gl_lighting_light", scene_data.lights["POINT"])):
+            record = draw(panel(idname), context_for(scene_data.scene, obj))
+            result[idname] = any("more than GL's 8" in c.text for c in record.labels)
+        return result
+
+    assert noted() == {"SCENE_PT_gl_lighting": False, "DATA_PT_gl_lighting_light": False}
+    for i in range(6):
+        _link(f"Extra {i}", bpy.data.lights.new(f"Extra {i}", "POINT"))
+    assert noted() == {"SCENE_PT_gl_lighting": True, "DATA_PT_gl_lighting_light": True}
+
+
+def test_drawing_writes_no_data(gl):
+    scene_data = build_scene()
+    ids = [scene_data.scene, scene_data.material, *(o.data for o in scene_data.lights.values())]
+    before = _keys(ids)
+    groups = len(bpy.data.node_groups)
+    every_draw(scene_data)
+    assert _keys(ids) == before
+    assert not any(k.startswith("gl_") for keys in before.values() for k in keys)
+    assert len(bpy.data.node_groups) == groups
+
+
+def test_polls(gl):
+    scene_data = build_scene()
+    scene = scene_data.scene
+    light_panel = panel("DATA_PT_gl_lighting_light")
+    material_panel = panel("MATERIAL_PT_gl_lighting")
+    scene_panel = panel("SCENE_PT_gl_lighting")
+
+    for obj in scene_data.lights.values():
+        assert light_panel.poll(context_for(scene, obj)), obj.name
+    for obj in (scene_data.camera, scene_data.cube, None):
+        assert not light_panel.poll(context_for(scene, obj))
+
+    assert material_panel.poll(context_for(scene, scene_data.cube))
+    for obj in (scene_data.camera, scene_data.lights["POINT"], None):
+        assert not material_panel.poll(context_for(scene, obj))
+    bare = _cube_with(_material("Other"))
+    bare.data.materials.clear()
+    assert not material_panel.poll(context_for(scene, bare))
+
+    assert scene_panel.poll(context_for(scene, None))
+    assert not scene_panel.poll(SimpleNamespace(scene=None))
+
+
+# --------------------------------------------------------------------------- Add menu
+
+
+def _group_nodes(tree: bpy.types.NodeTree) -> list[bpy.types.Node]:
+    return [n for n in tree.nodes if n.bl_idname == "ShaderNodeGroup"]
+
+
+def test_add_menu_entry_is_appended_once_to_the_shader_add_menu(gl):
+    menus = _module("addon.menus")
+    target = menus.add_menu_class()
+    assert target.__name__ == "NODE_MT_shader_node_add_all"  # 4.2 and 5.0 alike
+    ours = [f for f in target._dyn_ui_initialize()
+            if getattr(f, "__module__", "").startswith(blender_utils.addon_module_name)]
+    assert ours == [menus.draw_add_menu]
+
+    record = Record()
+    shader = SimpleNamespace(layout=FakeLayout(record))
+    menus.draw_add_menu(shader, SimpleNamespace(space_data=SimpleNamespace(
+        type="NODE_EDITOR", tree_type="ShaderNodeTree")))
+    assert record.menus == ["NODE_MT_gl_lighting_add"]
+    assert getattr(bpy.types, record.menus[0]).bl_label == "GL Lighting"
+
+    record = Record()
+    menus.draw_add_menu(SimpleNamespace(layout=FakeLayout(record)), SimpleNamespace(
+        space_data=SimpleNamespace(type="NODE_EDITOR", tree_type="GeometryNodeTree")))
+    assert record.menus == []
+
+
+def test_submenu_lists_every_library_group(gl):
+    library = _module("node_groups.library")
+    record = Record()
+    bpy.types.NODE_MT_gl_lighting_add.draw(SimpleNamespace(layout=FakeLayout(record)),
+                                           bpy.context)
+    assert {c.idname for c in record.operators} == {"gl_lighting.add_group"}
+    assert [c.properties.values["name"] for c in record.operators] == library.GROUP_NAMES
+    assert [c.kwargs["text"] for c in record.operators] == library.GROUP_NAMES
+
+
+def test_add_group_adds_every_library_group_without_duplicates(gl):
+    library = _module("node_groups.library")
+    material = _material()
+    _cube_with(material)
+    tree = material.node_tree
+    assert tree is not None
+    for _ in range(2):
+        for name in library.GROUP_NAMES:
+            assert bpy.ops.gl_lighting.add_group(name=name) == {"FINISHED"}
+    nodes = _group_nodes(tree)
+    assert sorted(n.node_tree.name for n in nodes) == sorted(library.GROUP_NAMES * 2)
+    assert tree.nodes.active == nodes[-1] and nodes[-1].select
+    names = [g.name for g in bpy.data.node_groups]
+    assert not [n for n in names if "." in n and n.rsplit(".", 1)[1].isdigit()], names
+    assert set(library.GROUP_NAMES) <= set(names)
+    for node in nodes:
+        assert node.node_tree.users >= 1 and len(node.outputs) == 1
+
+
+def test_add_group_errors_clearly(gl):
+    with pytest.raises(RuntimeError, match="no shader node tree"):  # nothing active
+        bpy.ops.gl_lighting.add_group(name="GL Ambient")
+    _cube_with(_material())
+    with pytest.raises(RuntimeError, match="no library group"):
+        bpy.ops.gl_lighting.add_group(name="GL Nothing")
+    assert "GL Ambient" not in bpy.data.node_groups
+
+
+def test_disable_removes_panels_menu_and_operator(gl):
+    menu_class = _module("addon.menus").add_menu_class()
+    blender_utils.disable()
+    try:
+        for idname in ("SCENE_PT_gl_lighting", "DATA_PT_gl_lighting_light",
+                       "MATERIAL_PT_gl_lighting", "NODE_MT_gl_lighting_add",
+                       "GL_LIGHTING_OT_add_group"):
+            assert not hasattr(bpy.types, idname), f"{idname} left registered"
+        left = [f for f in menu_class._dyn_ui_initialize()
+                if getattr(f, "__module__", "").startswith(blender_utils.addon_module_name)]
+        assert not left, "the Add-menu entry was not removed"
+    finally:
+        blender_utils.enable()
+    assert hasattr(bpy.types, "NODE_MT_gl_lighting_add")
