@@ -80,13 +80,43 @@ def check_scene(scene: bpy.types.Scene) -> None:
                         "eye direction): add a camera or turn on Local Viewer")
 
 
+CREATED = "gl_lighting_created"  # scene custom property: GL values that apply created
+
+
 def _ensure_values(scene: bpy.types.Scene, reading: scene_reader.SceneReading) -> None:
-    """The custom properties the drivers read must exist before a driver reads them."""
+    """The custom properties the drivers read must exist before a driver reads them. Which
+    ones this creates is recorded, so that revert can take them away again."""
+    created = {"scene": [], "lights": {}}
+    record = scene.get(CREATED)
+    if record is not None:
+        created = {"scene": list(record["scene"]),
+                   "lights": {k: list(v) for k, v in record["lights"].items()}}
     for parameter in SCENE_PARAMETERS:
-        storage.ensure(scene, parameter)
+        if storage.ensure(scene, parameter):
+            created["scene"].append(parameter.key)
     for source in reading.sources:
+        light = source.object.data
         for parameter in LIGHT_PARAMETERS:
-            storage.ensure(source.object.data, parameter)
+            if storage.ensure(light, parameter):
+                created["lights"].setdefault(light.name, []).append(parameter.key)
+    scene[CREATED] = created
+
+
+def _remove_created_values(scene: bpy.types.Scene) -> None:
+    """Drop the GL values apply created, unless the user has changed them since."""
+    record = scene.get(CREATED)
+    if record is None:
+        return
+    owners = [(scene, SCENE_PARAMETERS, record["scene"])]
+    owners += [(bpy.data.lights.get(name), LIGHT_PARAMETERS, keys)
+               for name, keys in record["lights"].items()]
+    for id_, parameters, keys in owners:
+        if id_ is None or id_.library is not None:
+            continue
+        for parameter in parameters:
+            if parameter.key in keys and storage.get_value(id_, parameter) == parameter.default:
+                id_.pop(parameter.key, None)
+    del scene[CREATED]
 
 
 def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
@@ -171,6 +201,7 @@ def revert(scene: bpy.types.Scene) -> Report:
     """Restore every material of the scene as it was before the GL look."""
     report = Report()
     materials, objects = applied_objects(scene)
+    report.objects = len(objects)
     for obj in objects:
         vertex_shading.remove_modifier(obj)
     for material in materials:
@@ -182,6 +213,7 @@ def revert(scene: bpy.types.Scene) -> Report:
         report.materials.append(material.name)
     scene.gl_lighting.is_applied = False
     remove_unused_groups()
+    _remove_created_values(scene)
     return report
 
 

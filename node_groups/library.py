@@ -142,9 +142,14 @@ GROUPS: list[GroupDef] = [
 GROUP_NAMES = [g.name for g in GROUPS]
 
 
-def ensure_library_group(name: str) -> bpy.types.NodeTree:
-    """Create or refresh the library group ``name`` and return it."""
+def ensure_library_group(name: str, refresh: bool = False) -> bpy.types.NodeTree:
+    """The library group ``name``: an existing one is reused as it is (a user may have
+    edited it) unless ``refresh`` rebuilds it from the definition."""
     definition = next(g for g in GROUPS if g.name == name)
+    existing = bpy.data.node_groups.get(name)
+    if existing is not None and not refresh and existing.bl_idname == TREE \
+            and existing.library is None:
+        return existing
     tree = ensure_group(name, TREE, definition.inputs, [definition.output])
     tree.description = definition.description
     group_in, group_out = group_io(tree, 0.0)

@@ -67,10 +67,13 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
     bind: dict[str, object] = {f"m_{spec.name.lower()}": group_in.outputs[spec.name]
                                for spec in inputs}
 
-    geometry = tree.nodes.new("ShaderNodeNewGeometry")
-    geometry.location = (-600.0, 0.0)
-    bind.update(position=geometry.outputs["Position"], raw_normal=geometry.outputs["Normal"],
-                backfacing=geometry.outputs["Backfacing"], incoming=geometry.outputs["Incoming"])
+    if needed & {"position", "raw_normal", "backfacing", "incoming"}:
+        geometry = tree.nodes.new("ShaderNodeNewGeometry")
+        geometry.location = (-600.0, 0.0)
+        bind.update(position=geometry.outputs["Position"],
+                    raw_normal=geometry.outputs["Normal"],
+                    backfacing=geometry.outputs["Backfacing"],
+                    incoming=geometry.outputs["Incoming"])
 
     bind.update(bind_sources(tree, scene, sources, needed, cache))
 
