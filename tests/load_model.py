@@ -1,0 +1,11 @@
+"""Import the add-on's pure model package (``node_groups``) from this checkout, for tests
+that check it without Blender (see tools/load.py)."""
+
+import importlib.util
+from pathlib import Path
+
+_spec = importlib.util.spec_from_file_location(
+    "gl_tools_load", Path(__file__).resolve().parent.parent / "tools" / "load.py")
+_load = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_load)
+node_groups = _load.node_groups
