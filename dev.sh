@@ -6,6 +6,7 @@
 #   ./dev.sh lint [ruff args]     ruff check                                   (bpy 5.0.1 venv)
 #   ./dev.sh build [args]         build + validate the extension zip into dist/ (bpy 5.0.1)
 #   ./dev.sh venv [version]       only create/update .venv/bpy-<version>; print its path
+#   ./dev.sh bench-vertex [args]  numpy and Geometry Nodes per-vertex shading speed  (bpy 5.0.1)
 #
 # Each bpy version gets its own virtual environment, .venv/bpy-<version>, created with
 # ${GL_PYTHON:-python3.11} and filled from tools/requirements-<version>.txt. It is reused as long
@@ -23,7 +24,7 @@ say() { printf '%s\n' "dev.sh: $*" >&2; }
 die() { say "ERROR: $*"; exit 1; }
 
 usage() {
-    sed -n '2,12p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    sed -n '2,13p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
 }
 
 # ensure_venv VERSION [EXTRA_REQUIREMENTS_FILE...]
@@ -157,6 +158,11 @@ cmd_build() {
     exec "$(venv_python "$DEFAULT_BPY")" tools/build_extension.py "$@"
 }
 
+cmd_bench_vertex() {
+    ensure_venv "$DEFAULT_BPY"
+    exec taskset -c 0 "$(venv_python "$DEFAULT_BPY")" tools/benchmark_vertex.py "$@"
+}
+
 cmd_venv() {
     local version="${1:-$DEFAULT_BPY}"
     ensure_venv "$version"
@@ -172,6 +178,7 @@ main() {
         lint) cmd_lint "$@" ;;
         build) cmd_build "$@" ;;
         venv) cmd_venv "$@" ;;
+        bench-vertex) cmd_bench_vertex "$@" ;;
         -h | --help | help) usage ;;
         "") usage; exit 2 ;;
         *) say "unknown command: $cmd"; usage >&2; exit 2 ;;
