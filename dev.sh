@@ -160,7 +160,7 @@ cmd_build() {
 
 cmd_bench_vertex() {
     ensure_venv "$DEFAULT_BPY"
-    exec taskset -c 0 "$(venv_python "$DEFAULT_BPY")" tools/benchmark_vertex.py "$@"
+    exec "$(venv_python "$DEFAULT_BPY")" tools/benchmark_vertex.py "$@"
 }
 
 cmd_venv() {

@@ -48,6 +48,16 @@ def _median_spread(times: list[float]) -> dict:
 
 
 def bench_numpy(vertices: int, lights: int, repeats: int) -> dict:
+    """On one core: the process is pinned to its first allowed CPU while this runs."""
+    allowed = os.sched_getaffinity(0)
+    os.sched_setaffinity(0, {min(allowed)})
+    try:
+        return _bench_numpy(vertices, lights, repeats)
+    finally:
+        os.sched_setaffinity(0, allowed)
+
+
+def _bench_numpy(vertices: int, lights: int, repeats: int) -> dict:
     rng = np.random.default_rng(0)
     positions = rng.normal(size=(vertices, 3)).astype(np.float32)
     normals = positions / np.linalg.norm(positions, axis=1, keepdims=True)
@@ -132,7 +142,7 @@ def main() -> None:
     results = {"header": header,
                "numpy": bench_numpy(args.vertices, args.lights, args.repeats)}
     n = results["numpy"]
-    print(f"numpy        {n['vertices']:>9} vertices × {n['lights']} lights: "
+    print(f"numpy (1 core) {n['vertices']:>7} vertices × {n['lights']} lights: "
           f"median {n['median_s']:.3f} s (min {n['min_s']:.3f}, max {n['max_s']:.3f}) → "
           f"{n['vertex_lights_per_s'] / 1e6:.1f} M vertex·lights/s")
     if not args.skip_geometry_nodes:
