@@ -13,8 +13,7 @@ import bpy
 
 from ..node_groups.drivers import Var, drive, prop_path
 from ..node_groups.parameters import MATERIAL_PARAMETERS
-from ..node_groups.shader_model import COLOR
-from ..node_groups.shader_model import node_count as tree_node_count
+from ..node_groups.shader_model import COLOR, evaluated_node_count
 from . import storage
 
 TAG = "gl_lighting"  # custom property on the nodes this add-on owns
@@ -165,10 +164,5 @@ def node_count(material: bpy.types.Material) -> int:
     tree = material.node_tree
     if tree is None or not is_applied(material):
         return 0
-    total = 0
-    for node in owned_nodes(tree).values():
-        if node.bl_idname == "ShaderNodeGroup" and node.node_tree is not None:
-            total += tree_node_count(node.node_tree)
-        else:
-            total += 1
-    return total
+    output = owned_nodes(tree).get(ROLE_OUTPUT)
+    return evaluated_node_count(tree, output) if output is not None else 0

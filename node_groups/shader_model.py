@@ -84,17 +84,41 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
     return tree
 
 
-_NOT_COUNTED = {"NodeGroupInput", "NodeGroupOutput", "NodeFrame", "NodeReroute"}
+def evaluated_node_count(tree: bpy.types.NodeTree, node: bpy.types.Node) -> int:
+    """How many nodes the renderer evaluates for ``node``'s result: ``node`` and everything
+    linked upstream of it, group nodes expanded through the outputs actually used (an
+    unlinked node is never evaluated). Group Input/Output and reroutes are not counted."""
+    seen: set[tuple] = set()
 
+    def follow(tree, socket, path) -> None:
+        for link in socket.links:
+            if link.is_valid and not link.is_muted:
+                visit(tree, link.from_node, link.from_socket, path)
 
-def node_count(tree: bpy.types.NodeTree) -> int:
-    """Nodes evaluated per shading point: group nodes count as the nodes inside them."""
-    total = 0
-    for node in tree.nodes:
-        if node.bl_idname in _NOT_COUNTED:
-            continue
-        if node.bl_idname == "ShaderNodeGroup" and node.node_tree is not None:
-            total += node_count(node.node_tree)
+    def visit(tree, node, out_socket, path) -> None:
+        key = (path, node.name, out_socket.identifier if out_socket else "")
+        if key in seen:
+            return
+        seen.add(key)
+        if node.bl_idname == "NodeReroute":
+            follow(tree, node.inputs[0], path)
+        elif node.bl_idname == "NodeGroupInput":
+            parent_tree, group_node = path[-1]
+            parent_socket = next(s for s in group_node.inputs
+                                 if s.identifier == out_socket.identifier)
+            follow(parent_tree, parent_socket, path[:-1])
+        elif node.bl_idname.endswith("NodeGroup") and node.node_tree is not None:
+            inner = node.node_tree
+            output = next((n for n in inner.nodes if n.bl_idname == "NodeGroupOutput"
+                           and n.is_active_output), None)
+            if output is not None:
+                socket = next(s for s in output.inputs if s.identifier == out_socket.identifier)
+                follow(inner, socket, (*path, (tree, node)))
         else:
-            total += 1
-    return total
+            counted.add((tuple(n.name for _, n in path), node.name))
+            for socket in node.inputs:
+                follow(tree, socket, path)
+
+    counted: set[tuple] = set()
+    visit(tree, node, None, ())
+    return len(counted)

@@ -65,6 +65,18 @@ def _value(tree: bpy.types.NodeTree, y: float, label: str) -> bpy.types.Node:
     return node
 
 
+def _drive_unit_axis(node: bpy.types.Node, obj: bpy.types.Object) -> None:
+    """Drive a Combine XYZ with the object's unit world +Z axis. matrix_world is stored
+    column-major, so ``matrix_world[2][i]`` is row i of column 2. Normalizing in the driver
+    (a simple expression) spares every material a Normalize node per light; a zero axis
+    (scale 0) gives the zero vector, never NaN."""
+    names = "abc"
+    variables = [Var(n, obj, f"matrix_world[2][{i}]") for i, n in enumerate(names)]
+    for i, name in enumerate(names):
+        drive(node.inputs[i], "default_value", -1,
+              f"{name}/max(sqrt(a*a+b*b+c*c),1e-30)", variables)
+
+
 def _color_driver(source: LightSource, field: str, node: bpy.types.Node) -> None:
     """Drive a Combine XYZ with the light's GL colour (CLASSIC), or with the colour that
     makes GL's diffuse term equal Cycles' direct Lambert lighting (PHYSICAL): a point or
@@ -99,15 +111,9 @@ def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.
                       [Var("v", obj, transform=f"LOC_{axis}")])
             tree.links.new(node.outputs[0], socket)
         elif field == "axis":
-            # matrix_world is stored column-major: [2][i] is row i of column 2, the +Z axis.
             node = _combine(tree, y, "light +Z axis")
-            for i in range(3):
-                drive(node.inputs[i], "default_value", -1, "v",
-                      [Var("v", obj, f"matrix_world[2][{i}]")])
-            unit = tree.nodes.new("ShaderNodeVectorMath")
-            unit.operation, unit.location, unit.label = "NORMALIZE", (180.0, y), "unit axis"
-            tree.links.new(node.outputs[0], unit.inputs[0])
-            tree.links.new(unit.outputs[0], socket)
+            _drive_unit_axis(node, obj)
+            tree.links.new(node.outputs[0], socket)
         elif field in ("ambient", "diffuse", "specular"):
             node = _combine(tree, y, f"light {field}")
             _color_driver(source, field, node)
@@ -149,15 +155,10 @@ def build_scene_group(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> b
     for i in range(3):
         drive(ambient.inputs[i], "default_value", -1, "v", [Var("v", scene, prop_path(key, i))])
     tree.links.new(ambient.outputs[0], group_out.inputs["global_ambient"])
-    axis = _combine(tree, -160.0, "camera +Z axis")
+    axis = _combine(tree, -160.0, "camera +Z axis (view vector)")
     if scene.camera is not None:
-        for i in range(3):
-            drive(axis.inputs[i], "default_value", -1, "v",
-                  [Var("v", scene.camera, f"matrix_world[2][{i}]")])
-    unit = tree.nodes.new("ShaderNodeVectorMath")
-    unit.operation, unit.location, unit.label = "NORMALIZE", (180.0, -160.0), "view vector"
-    tree.links.new(axis.outputs[0], unit.inputs[0])
-    tree.links.new(unit.outputs[0], group_out.inputs["view_axis"])
+        _drive_unit_axis(axis, scene.camera)
+    tree.links.new(axis.outputs[0], group_out.inputs["view_axis"])
     if vertex:
         eye = _combine(tree, -320.0, "camera position")
         if scene.camera is not None:

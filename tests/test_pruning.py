@@ -57,30 +57,10 @@ def test_diffuse_directional_has_no_spot_attenuation_or_specular_nodes(gl):
     assert "LESS_THAN" not in ops  # no cone
     assert "DIVIDE" not in ops and "LENGTH" not in ops  # no attenuation
     assert "POWER" not in ops and "GREATER_THAN" not in ops  # no specular
-    assert material.gl_lighting.node_count == len(ops) + _non_math_nodes(material)
-    assert material.gl_lighting.node_count <= 20
-
-
-def _non_math_nodes(material: bpy.types.Material) -> int:
-    count = 0
-
-    def walk(tree: bpy.types.NodeTree) -> None:
-        nonlocal count
-        for node in tree.nodes:
-            if node.bl_idname == "ShaderNodeGroup" and node.node_tree is not None:
-                walk(node.node_tree)
-            elif node.bl_idname not in ("ShaderNodeMath", "ShaderNodeVectorMath",
-                                        "NodeGroupInput", "NodeGroupOutput", "NodeFrame",
-                                        "NodeReroute"):
-                count += 1
-
-    owned = [n for n in material.node_tree.nodes if "gl_lighting" in n]
-    for node in owned:
-        if node.bl_idname == "ShaderNodeGroup":
-            walk(node.node_tree)
-        else:
-            count += 1
-    return count
+    # Geometry, the light's axis and colour, the scene's ambient, 9 operations, Emission and
+    # the Output: the "at most 15 nodes" of a diffuse material under one directional light.
+    assert len(ops) == 9
+    assert material.gl_lighting.node_count == 15
 
 
 def test_adding_and_removing_a_spot_light_rebuilds_the_tree(gl):
