@@ -57,9 +57,9 @@ def test_diffuse_directional_has_no_spot_attenuation_or_specular_nodes(gl):
     assert "LESS_THAN" not in ops  # no cone
     assert "DIVIDE" not in ops and "LENGTH" not in ops  # no attenuation
     assert "POWER" not in ops and "GREATER_THAN" not in ops  # no specular
-    # Geometry, the light's axis and colour, the scene's ambient, 9 operations, Emission and
+    # Geometry, the light's axis and colour, the scene's ambient, 9 operations (8 Math, 1 Mix), Emission and
     # the Output: the "at most 15 nodes" of a diffuse material under one directional light.
-    assert len(ops) == 9
+    assert len(ops) == 8  # and the clamp (a Mix node)
     assert material.gl_lighting.node_count == 15
 
 
