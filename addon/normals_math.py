@@ -118,6 +118,8 @@ def _positions(positions: npt.ArrayLike) -> FloatArray:
 
 def _face_sum(values: FloatArray, polygons: Polygons) -> FloatArray:
     """Sum per-corner rows over each face (faces are contiguous and never empty)."""
+    if polygons.face_count == 0:
+        return np.zeros((0, *values.shape[1:]))
     return np.add.reduceat(values, polygons.offsets[:-1], axis=0)
 
 

@@ -17,7 +17,8 @@ from . import look, scene_reader
 _signatures: dict[int, object] = {}
 _busy = False
 # Updates of these data-block types can change which terms a scene needs.
-_STRUCTURAL = (bpy.types.Light, bpy.types.Material, bpy.types.Scene, bpy.types.Collection)
+_STRUCTURAL = (bpy.types.Light, bpy.types.Material, bpy.types.Scene, bpy.types.Collection,
+               bpy.types.Camera)
 
 
 def signature(scene: bpy.types.Scene) -> object:

@@ -9,7 +9,7 @@ import hashlib
 import bpy
 
 from . import model, terms
-from .expr import VECTOR, input_, inputs_of
+from .expr import VECTOR, input_, inputs_of, labelled, normalize
 from .interface import SocketSpec, ensure_group, group_io
 from .node_builder import connect, emit
 from .sources import SHADER_TREE, LightSource, bind_sources
@@ -51,7 +51,9 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
     raw_normal = input_("raw_normal", VECTOR)
     backfacing = input_("backfacing", "float")
     surface.normal = terms.lighting_normal(raw_normal, backfacing, scene_features.two_sided)
-    if scene_features.local_viewer:
+    if scene_features.local_viewer and scene_features.orthographic:
+        surface.view = labelled(normalize(input_("eye", VECTOR) - surface.position), "v")
+    elif scene_features.local_viewer:
         surface.view = input_("incoming", VECTOR)
     else:
         surface.view = input_("view_axis", VECTOR)

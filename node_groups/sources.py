@@ -135,19 +135,15 @@ def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.
     return tree
 
 
-SCENE_OUTPUTS = [SocketSpec("global_ambient", "color"), SocketSpec("view_axis", "vector")]
-
-
-SCENE_OUTPUTS_VERTEX = [*SCENE_OUTPUTS, SocketSpec("eye", "vector")]
+SCENE_OUTPUTS = [SocketSpec("global_ambient", "color"), SocketSpec("view_axis", "vector"),
+                 SocketSpec("eye", "vector")]
 
 
 def build_scene_group(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> bpy.types.NodeTree:
     """The scene's source group: GL_LIGHT_MODEL_AMBIENT and the non-local viewer's
-    direction, the camera's +Z axis (eye-space (0, 0, 1) in GL, §2.12.1). Per-vertex
-    shading also gets the eye position (a shader reads Geometry > Incoming instead)."""
-    vertex = tree_type == GEOMETRY_TREE
-    outputs = SCENE_OUTPUTS_VERTEX if vertex else SCENE_OUTPUTS
-    tree = ensure_group(scene_group_name(scene, tree_type), tree_type, [], outputs)
+    direction, the camera's +Z axis (eye-space (0, 0, 1) in GL, §2.12.1), and the local
+    viewer's eye, the camera's position (eye-space (0, 0, 0, 1))."""
+    tree = ensure_group(scene_group_name(scene, tree_type), tree_type, [], SCENE_OUTPUTS)
     tree[OWNER_KEY] = scene.name
     _, group_out = group_io(tree, 200.0)
     ambient = _combine(tree, 0.0, "global ambient")
@@ -159,13 +155,12 @@ def build_scene_group(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> b
     if scene.camera is not None:
         _drive_unit_axis(axis, scene.camera)
     tree.links.new(axis.outputs[0], group_out.inputs["view_axis"])
-    if vertex:
-        eye = _combine(tree, -320.0, "camera position")
-        if scene.camera is not None:
-            for i, axis_name in enumerate("XYZ"):
-                drive(eye.inputs[i], "default_value", -1, "v",
-                      [Var("v", scene.camera, transform=f"LOC_{axis_name}")])
-        tree.links.new(eye.outputs[0], group_out.inputs["eye"])
+    eye = _combine(tree, -320.0, "camera position")
+    if scene.camera is not None:
+        for i, axis_name in enumerate("XYZ"):
+            drive(eye.inputs[i], "default_value", -1, "v",
+                  [Var("v", scene.camera, transform=f"LOC_{axis_name}")])
+    tree.links.new(eye.outputs[0], group_out.inputs["eye"])
     return tree
 
 
@@ -191,7 +186,7 @@ def bind_sources(tree: bpy.types.NodeTree, scene: bpy.types.Scene, sources: list
         return cache[name]
 
     bind: dict[str, object] = {}
-    scene_fields = {s.name for s in SCENE_OUTPUTS_VERTEX}
+    scene_fields = {s.name for s in SCENE_OUTPUTS}
     if needed & scene_fields:
         group = cached(scene_group_name(scene, tree_type),
                        lambda: build_scene_group(scene, tree_type))
