@@ -26,14 +26,13 @@ def get_value(id_: bpy.types.ID, parameter: Parameter) -> Value:
 
 
 def validated(parameter: Parameter, value) -> Value:
-    """The value as stored, or ValueError with a message naming the GL parameter."""
+    """The value as stored: clamped to the parameter's range, as Blender clamps any
+    property (infinity becomes the maximum). NaN has no place in the range: ValueError
+    naming the GL parameter, and nothing is stored."""
     values = tuple(float(c) for c in value) if parameter.is_color else (float(value),)
-    for v in values:
-        if not math.isfinite(v):
-            raise ValueError(f"{parameter.gl_name} must be finite, got {v}")
-        if not parameter.min <= v <= parameter.max:
-            raise ValueError(f"{parameter.gl_name} must lie in [{parameter.min:g}, "
-                             f"{parameter.max:g}], got {v:g}")
+    if any(math.isnan(v) for v in values):
+        raise ValueError(f"{parameter.gl_name} cannot be NaN; the value was left unchanged")
+    values = tuple(min(max(v, parameter.min), parameter.max) for v in values)
     return values if parameter.is_color else values[0]  # type: ignore[return-value]
 
 
