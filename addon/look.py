@@ -80,43 +80,41 @@ def check_scene(scene: bpy.types.Scene) -> None:
                         "eye direction): add a camera or turn on Local Viewer")
 
 
-CREATED = "gl_lighting_created"  # scene custom property: GL values that apply created
+CREATED = "gl_lighting_created"  # custom property: the GL values apply created on this ID
 
 
 def _ensure_values(scene: bpy.types.Scene, reading: scene_reader.SceneReading) -> None:
     """The custom properties the drivers read must exist before a driver reads them. Which
-    ones this creates is recorded, so that revert can take them away again."""
-    created = {"scene": [], "lights": {}}
-    record = scene.get(CREATED)
-    if record is not None:
-        created = {"scene": list(record["scene"]),
-                   "lights": {k: list(v) for k, v in record["lights"].items()}}
-    for parameter in SCENE_PARAMETERS:
-        if storage.ensure(scene, parameter):
-            created["scene"].append(parameter.key)
-    for source in reading.sources:
-        light = source.object.data
-        for parameter in LIGHT_PARAMETERS:
-            if storage.ensure(light, parameter):
-                created["lights"].setdefault(light.name, []).append(parameter.key)
-    scene[CREATED] = created
+    ones this creates is recorded on the data-block itself (so a rename keeps the record),
+    for revert to take them away again."""
+    owners = [(scene, SCENE_PARAMETERS)]
+    owners += [(source.object.data, LIGHT_PARAMETERS) for source in reading.sources]
+    for id_, parameters in owners:
+        created = [p.key for p in parameters if storage.ensure(id_, p)]
+        if created:
+            id_[CREATED] = sorted({*id_.get(CREATED, ()), *created})
+
+
+def _lights_of_other_applied_scenes(scene: bpy.types.Scene) -> set[int]:
+    return {obj.data.as_pointer() for other in bpy.data.scenes
+            if other != scene and other.gl_lighting.is_applied
+            for obj in scene_reader.gl_light_objects(other)}
 
 
 def _remove_created_values(scene: bpy.types.Scene) -> None:
-    """Drop the GL values apply created, unless the user has changed them since."""
-    record = scene.get(CREATED)
-    if record is None:
-        return
-    owners = [(scene, SCENE_PARAMETERS, record["scene"])]
-    owners += [(bpy.data.lights.get(name), LIGHT_PARAMETERS, keys)
-               for name, keys in record["lights"].items()]
-    for id_, parameters, keys in owners:
-        if id_ is None or id_.library is not None:
-            continue
+    """Drop the GL values apply created, unless the user changed them since or another
+    applied scene still reads them."""
+    keep = _lights_of_other_applied_scenes(scene)
+    owners = [(scene, SCENE_PARAMETERS)]
+    owners += [(light, LIGHT_PARAMETERS) for light in bpy.data.lights
+               if CREATED in light and light.as_pointer() not in keep and light.library is None]
+    for id_, parameters in owners:
+        created = set(id_.get(CREATED, ()))
         for parameter in parameters:
-            if parameter.key in keys and storage.get_value(id_, parameter) == parameter.default:
+            if parameter.key in created and \
+                    storage.get_value(id_, parameter) == parameter.default:
                 id_.pop(parameter.key, None)
-    del scene[CREATED]
+        id_.pop(CREATED, None)
 
 
 def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
@@ -159,7 +157,8 @@ def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = N
     """Give the objects (default: every object of the scene) the GL look."""
     check_scene(scene)
     report = Report()
-    materials, lit = _collect(scene.objects if objects is None else objects, report)
+    candidates = scene_reader.scene_objects(scene) if objects is None else objects
+    materials, lit = _collect(candidates, report)
     if not materials:
         raise LookError("Nothing to light: " + ("; ".join(report.skipped) or
                                                 "the scene has no mesh objects"))
@@ -173,7 +172,7 @@ def applied_objects(scene: bpy.types.Scene) -> tuple[list[bpy.types.Material],
     """Materials of this scene's objects that carry the GL look, and those objects."""
     seen: dict[str, bpy.types.Material] = {}
     objects = []
-    for obj in scene.objects:
+    for obj in scene_reader.scene_objects(scene):
         applied = [slot.material for slot in getattr(obj, "material_slots", ())
                    if slot.material is not None and material_tree.is_applied(slot.material)]
         if applied and obj.type == "MESH":

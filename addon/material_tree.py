@@ -57,7 +57,6 @@ def _record(material: bpy.types.Material) -> None:
     outputs = [n for n in tree.nodes if n.bl_idname == "ShaderNodeOutputMaterial"] if tree else []
     material[BACKUP] = {
         "use_nodes": _uses_nodes(material),
-        "had_tree": tree is not None and len(tree.nodes) > 0,
         "active_outputs": [n.name for n in outputs if n.is_active_output],
         "targets": {n.name: n.target for n in outputs if n.target != "ALL"},
         "active_node": tree.nodes.active.name if tree and tree.nodes.active else "",
@@ -135,8 +134,6 @@ def revert(material: bpy.types.Material) -> None:
         _remove_owned_drivers(tree, nodes)
         for node in nodes:
             tree.nodes.remove(node)
-        if not record["had_tree"]:
-            tree.nodes.clear()
         for name, target in record["targets"].items():
             if name in tree.nodes:
                 tree.nodes[name].target = target

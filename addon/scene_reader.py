@@ -67,6 +67,24 @@ def light_features(light: bpy.types.Light, mode: str) -> LightFeatures:
     )
 
 
+def scene_objects(scene: bpy.types.Scene) -> list[bpy.types.Object]:
+    """The scene's objects and those it shows through instanced collections (recursively),
+    each once."""
+    found: dict[int, bpy.types.Object] = {}
+    seen_collections: set[int] = set()
+    stack = list(scene.objects)
+    while stack:
+        obj = stack.pop()
+        if obj.as_pointer() in found:
+            continue
+        found[obj.as_pointer()] = obj
+        collection = obj.instance_collection if obj.instance_type == "COLLECTION" else None
+        if collection is not None and collection.as_pointer() not in seen_collections:
+            seen_collections.add(collection.as_pointer())
+            stack.extend(collection.all_objects)
+    return list(found.values())
+
+
 def gl_light_objects(scene: bpy.types.Scene) -> list[bpy.types.Object]:
     """Light objects that render in this scene, in a stable order."""
     return sorted((o for o in scene.objects if o.type == "LIGHT" and not o.hide_render),

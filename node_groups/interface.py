@@ -7,10 +7,13 @@ values) and its content is rebuilt by the caller.
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from typing import Literal
 
 import bpy
+
+MAX_NAME_BYTES = 63  # Blender cuts data-block names longer than this (UTF-8 bytes)
 
 SocketKind = Literal["float", "vector", "color", "geometry"]
 
@@ -30,6 +33,18 @@ class SocketSpec:
     @property
     def socket_type(self) -> str:
         return _SOCKET_TYPES[self.kind]
+
+
+def fit_name(prefix: str, name: str, suffix: str = "") -> str:
+    """``prefix + name + suffix``, or, where Blender would cut that, the name shortened and
+    marked with a digest of the full one: two long names never meet in one group, and the
+    group is found again by the same name."""
+    full = prefix + name + suffix
+    if len(full.encode()) <= MAX_NAME_BYTES:
+        return full
+    digest = "…" + hashlib.sha1(name.encode()).hexdigest()[:6]
+    room = MAX_NAME_BYTES - len((prefix + digest + suffix).encode())
+    return prefix + name.encode()[:room].decode(errors="ignore") + digest + suffix
 
 
 class GroupConflict(RuntimeError):

@@ -28,12 +28,12 @@ def _material_sockets(names: set[str]) -> list[SocketSpec]:
     return specs
 
 
-def model_group_name(scene_features: model.SceneFeatures,
+def model_group_name(scene: bpy.types.Scene, scene_features: model.SceneFeatures,
                      material_features: model.MaterialFeatures,
                      sources: list[LightSource]) -> str:
     """A stable name: the same scene, lights and features give the same group."""
-    identity = repr((scene_features, material_features, [s.object.name for s in sources],
-                     [s.mode for s in sources]))
+    identity = repr((scene.name_full, scene_features, material_features,
+                     [s.object.name_full for s in sources], [s.mode for s in sources]))
     digest = hashlib.sha1(identity.encode()).hexdigest()[:6]
     terms_present = "".join(letter for letter, on in (
         ("E", material_features.emission), ("A", material_features.ambient),
@@ -61,7 +61,7 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
     needed = inputs_of([color])
 
     inputs = _material_sockets(needed)
-    name = model_group_name(scene_features, material_features, sources)
+    name = model_group_name(scene, scene_features, material_features, sources)
     tree = ensure_group(name, SHADER_TREE, inputs, [SocketSpec(COLOR, "color", "GL lit colour")])
     tree[FEATURES_KEY] = repr((scene_features, material_features))
     group_in, group_out = group_io(tree, 0.0)

@@ -13,7 +13,7 @@ from typing import Literal
 import bpy
 
 from .drivers import Var, drive, prop_path
-from .interface import SocketSpec, ensure_group, group_io
+from .interface import SocketSpec, ensure_group, fit_name, group_io
 from .model import LIGHT_FIELDS, LightFeatures
 from .parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS, by_name
 
@@ -40,11 +40,11 @@ class LightSource:
 
 
 def light_group_name(obj: bpy.types.Object, tree_type: str = SHADER_TREE) -> str:
-    return LIGHT_PREFIX + obj.name + _KIND_SUFFIX[tree_type]
+    return fit_name(LIGHT_PREFIX, obj.name, _KIND_SUFFIX[tree_type])
 
 
 def scene_group_name(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> str:
-    return SCENE_PREFIX + scene.name + _KIND_SUFFIX[tree_type]
+    return fit_name(SCENE_PREFIX, scene.name, _KIND_SUFFIX[tree_type])
 
 
 def _socket_kind(field: str) -> str:

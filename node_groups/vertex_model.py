@@ -31,11 +31,12 @@ Shading = Literal["FLAT", "GOURAUD"]
 DOMAIN = {"FLAT": "FACE", "GOURAUD": "CORNER"}
 
 
-def vertex_group_name(scene_features: model.SceneFeatures,
+def vertex_group_name(scene: bpy.types.Scene, scene_features: model.SceneFeatures,
                       materials: list[tuple[bpy.types.Material | None, model.MaterialFeatures]],
                       sources: list[LightSource], shading: Shading) -> str:
-    identity = repr((scene_features, [(m.name_full if m else None, f) for m, f in materials],
-                     [(s.object.name, s.mode) for s in sources], shading))
+    identity = repr((scene.name_full, scene_features,
+                     [(m.name_full if m else None, f) for m, f in materials],
+                     [(s.object.name_full, s.mode) for s in sources], shading))
     digest = hashlib.sha1(identity.encode()).hexdigest()[:6]
     return f"{VERTEX_PREFIX}{shading.lower()} · {len(materials)} slots · {digest}"
 
@@ -151,7 +152,7 @@ def build_vertex_group(scene: bpy.types.Scene, scene_features: model.SceneFeatur
                     for k, (_, features) in enumerate(materials)]
     needed = inputs_of(outputs)
 
-    name = vertex_group_name(scene_features, materials, sources, shading)
+    name = vertex_group_name(scene, scene_features, materials, sources, shading)
     geometry = SocketSpec("Geometry", "geometry")
     tree = ensure_group(name, GEOMETRY_TREE, [geometry], [geometry])
     group_in, group_out = group_io(tree, 0.0)
