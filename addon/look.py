@@ -124,7 +124,8 @@ def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
     _ensure_values(scene, reading)
     shading = scene.gl_lighting.shading
     cache: dict[str, bpy.types.NodeTree] = {}
-    features = {m.name_full: scene_reader.material_features(m) for m in materials}
+    prune = scene.gl_lighting.prune
+    features = {m.name_full: scene_reader.material_features(m, prune) for m in materials}
     if shading == "PHONG":
         models: dict[object, bpy.types.NodeTree] = {}
         for material in materials:

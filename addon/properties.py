@@ -89,6 +89,10 @@ SceneSettings = _with_proxies("GL_PG_scene", SCENE_PARAMETERS, {
                ("GOURAUD", "Gouraud", "GL_SMOOTH: lit per vertex, interpolated"),
                ("PHONG", "Phong", "Lit per pixel with the interpolated normal")],
         description="Where the equation is evaluated"),
+    "prune": bpy.props.BoolProperty(
+        name="Prune", default=True, update=_rebuild,
+        description="Build only the terms the scene uses (off: every term of every light, "
+                    "for comparing costs); the image is the same either way"),
     "is_applied": bpy.props.BoolProperty(
         name="Applied", default=False, options={"HIDDEN"},
         description="The GL look is applied to this scene"),

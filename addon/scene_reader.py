@@ -42,6 +42,18 @@ def _native_live(id_: bpy.types.ID, *paths: str) -> bool:
     return any(storage.is_animated(id_, p) for p in paths)
 
 
+def full_light_features(gl_type: str) -> LightFeatures:
+    """Every term a light of this type can have: the unpruned tree (for comparisons)."""
+    local = gl_type != "SUN"
+    return LightFeatures(gl_type, ambient=True, diffuse=True, specular=True,  # type: ignore[arg-type]
+                         attenuation=(True, True, True) if local else None,
+                         cone=gl_type == "SPOT", spot_exponent=gl_type == "SPOT")
+
+
+FULL_MATERIAL = MaterialFeatures(emission=True, ambient=True, diffuse=True, specular=True,
+                                 shininess=True)
+
+
 def light_features(light: bpy.types.Light, mode: str) -> LightFeatures:
     gl_type = GL_TYPES[light.type]
     if mode == "PHYSICAL":
@@ -103,13 +115,15 @@ def read_scene(scene: bpy.types.Scene) -> SceneReading:
         mode = light.gl_lighting.mode
         if mode == "PHYSICAL" and light.energy == 0.0:
             warnings.append(f"'{obj.name}' has zero power: it adds nothing")
-        sources.append(LightSource(obj, light_features(light, mode), mode))
+        features = (light_features(light, mode) if settings.prune
+                    else full_light_features(GL_TYPES[light.type]))
+        sources.append(LightSource(obj, features, mode))
     if len(sources) > 8:
         warnings.append(f"{len(sources)} lights: more than GL's 8 are supported here, each "
                         "adds about 20–30 nodes to every material")
     features = SceneFeatures(
         lights=tuple(s.features for s in sources),
-        global_ambient=_live(scene, _SCENE["global_ambient"], 0.0),
+        global_ambient=not settings.prune or _live(scene, _SCENE["global_ambient"], 0.0),
         local_viewer=settings.local_viewer,
         orthographic=scene.camera is not None and scene.camera.type == "CAMERA"
         and scene.camera.data.type == "ORTHO",
@@ -120,7 +134,9 @@ def read_scene(scene: bpy.types.Scene) -> SceneReading:
     return SceneReading(features, sources, warnings)
 
 
-def material_features(material: bpy.types.Material) -> MaterialFeatures:
+def material_features(material: bpy.types.Material, prune: bool = True) -> MaterialFeatures:
+    if not prune:
+        return FULL_MATERIAL
     return MaterialFeatures(
         emission=_live(material, _MATERIAL["emission"], 0.0),
         ambient=_live(material, _MATERIAL["ambient"], 0.0),

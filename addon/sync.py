@@ -23,7 +23,7 @@ _STRUCTURAL = (bpy.types.Light, bpy.types.Material, bpy.types.Scene, bpy.types.C
 
 def signature(scene: bpy.types.Scene) -> object:
     reading = scene_reader.read_scene(scene)
-    materials = tuple((m.name_full, scene_reader.material_features(m))
+    materials = tuple((m.name_full, scene_reader.material_features(m, scene.gl_lighting.prune))
                       for m in look.applied_materials(scene))
     return (reading.features, tuple((s.object.name, s.mode) for s in reading.sources),
             scene.camera.name if scene.camera else None, scene.gl_lighting.shading, materials)

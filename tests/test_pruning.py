@@ -57,8 +57,9 @@ def test_diffuse_directional_has_no_spot_attenuation_or_specular_nodes(gl):
     assert "LESS_THAN" not in ops  # no cone
     assert "DIVIDE" not in ops and "LENGTH" not in ops  # no attenuation
     assert "POWER" not in ops and "GREATER_THAN" not in ops  # no specular
-    # Geometry, the light's axis and colour, the scene's ambient, 9 operations (8 Math, 1 Mix), Emission and
-    # the Output: the "at most 15 nodes" of a diffuse material under one directional light.
+    # Geometry, the light's axis and colour, the scene's ambient, 9 operations (8 Math,
+    # 1 Mix), Emission and the Output: the "at most 15 nodes" of a diffuse material under one
+    # directional light.
     assert len(ops) == 8  # and the clamp (a Mix node)
     assert material.gl_lighting.node_count == 15
 
@@ -119,3 +120,22 @@ def test_material_values_stay_live_without_a_rebuild(gl):
     assert material.node_tree.nodes["GL Lighting"].node_tree is group  # same tree, no rebuild
     value = tuple(material.node_tree.nodes["GL Lighting"].inputs["Diffuse"].default_value)[:3]
     assert all(abs(a - b) < 1e-6 for a, b in zip(value, (0.3, 0.6, 0.9), strict=True))
+
+
+def test_full_tree_renders_the_same_image_with_more_nodes(gl):
+    import exact_render
+    import numpy as np
+
+    material, light = _scene_with("SPOT", specular=(0.5, 0.5, 0.5), shininess=12.0)
+    scene = bpy.context.scene
+    scene.camera.location, scene.camera.rotation_euler = (0, -6, 0), (math.radians(90), 0, 0)
+    light.location, light.rotation_euler = (1.0, -3.0, 2.0), (math.radians(60), 0, 0)
+    exact_render.set_up_exact_cycles(scene, 48, 36)
+    pruned_count = material.gl_lighting.node_count
+    pruned = exact_render.render(scene)
+    scene.gl_lighting.prune = False
+    full_count = material.gl_lighting.node_count
+    full = exact_render.render(scene)
+    assert full_count > pruned_count + 5
+    assert pruned.covered.sum() > 200 and pruned.color.max() > 0.1
+    assert np.abs(full.color - pruned.color).max() <= 1e-6
