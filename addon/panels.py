@@ -96,6 +96,12 @@ class SCENE_PT_gl_lighting(PropertiesPanel, bpy.types.Panel):
         col.prop(settings, "specular_model", expand=True)
         col.prop(settings, "shading", expand=True)
         col.prop(settings, "clamp")
+        col.prop(settings, "prune")
+
+        col = layout.column(heading="Normals")
+        row = col.row(align=True)
+        row.operator_menu_enum("gl_lighting.set_normals", "method", text="Set Normals")
+        row.operator("gl_lighting.restore_normals", text="", icon="LOOP_BACK")
 
         draw_light_count_note(layout, scene)
 

@@ -134,6 +134,15 @@ class FakeLayout:
                                                       properties=properties))
         return properties
 
+    def operator_menu_enum(self, operator, property, **kwargs) -> None:
+        _check_call("operator_menu_enum", kwargs)
+        properties = OperatorProperties(operator)
+        rna = properties._rna.properties
+        assert property in rna and rna[property].type == "ENUM", \
+            f"{operator} has no enum property {property!r}"
+        self._record.operators.append(SimpleNamespace(idname=operator, kwargs=kwargs,
+                                                      properties=properties))
+
     def label(self, **kwargs) -> None:
         _check_call("label", kwargs)
         self._record.labels.append(SimpleNamespace(text=kwargs.get("text", ""),
