@@ -24,6 +24,8 @@ DESCRIPTIONS: dict[str, str] = {
                        "attenuation",
     "spot_exponents": "five spots over a plane with spot exponents 0, 2, 8, 32, 128",
     "low_poly": "a 12×6 sphere and a coarse plane under a spot: flat/Gouraud/Phong comparison",
+    "analytic": "a sphere and a torus from their equations, lit with their analytic normals "
+                "beside the same meshes with averaged normals",
 }
 DEFAULT = "materials_grid"
 
