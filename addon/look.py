@@ -7,10 +7,11 @@ Data flows one way: Blender data -> ``scene_reader`` (plain features) -> ``node_
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import bpy
 
+from ..node_groups.model import MaterialFeatures
 from ..node_groups.parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS
 from ..node_groups.shader_model import MODEL_PREFIX, build_model_group
 from ..node_groups.sources import LIGHT_PREFIX, SCENE_PREFIX
@@ -20,7 +21,7 @@ from ..node_groups.vertex_model import (
     build_attribute_group,
     build_vertex_group,
 )
-from . import material_tree, scene_reader, storage, vertex_shading
+from . import culling, material_tree, scene_reader, storage, vertex_shading
 
 
 class LookError(Exception):
@@ -117,6 +118,28 @@ def _remove_created_values(scene: bpy.types.Scene) -> None:
         id_.pop(CREATED, None)
 
 
+def plan(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
+         materials: list[bpy.types.Material], objects: list[bpy.types.Object]
+         ) -> dict[str, tuple[MaterialFeatures, frozenset[int]]]:
+    """What each material's tree holds: its features and, under per-pixel shading, the
+    lights culled from it (``addon/culling.py``)."""
+    settings = scene.gl_lighting
+    users: dict[str, list[bpy.types.Object]] = {}
+    for obj in objects:
+        for slot in obj.material_slots:
+            if slot.material is not None:
+                users.setdefault(slot.material.name_full, []).append(obj)
+    result = {}
+    for material in materials:
+        features = scene_reader.material_features(material, settings.prune)
+        dropped = frozenset()
+        if settings.shading == "PHONG" and settings.prune:
+            dropped = culling.culled(reading.sources, material,
+                                     users.get(material.name_full, []), settings.tolerance)
+        result[material.name_full] = (features, dropped)
+    return result
+
+
 def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
            objects: list[bpy.types.Object], report: Report) -> None:
     reading = scene_reader.read_scene(scene)
@@ -124,15 +147,18 @@ def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
     _ensure_values(scene, reading)
     shading = scene.gl_lighting.shading
     cache: dict[str, bpy.types.NodeTree] = {}
-    prune = scene.gl_lighting.prune
-    features = {m.name_full: scene_reader.material_features(m, prune) for m in materials}
+    planned = plan(scene, reading, materials, objects)
+    features = {name: material_features for name, (material_features, _) in planned.items()}
     if shading == "PHONG":
         models: dict[object, bpy.types.NodeTree] = {}
         for material in materials:
-            key = features[material.name_full]
+            key = planned[material.name_full]
             if key not in models:
-                models[key] = build_model_group(scene, reading.features, key, reading.sources,
-                                                cache)
+                material_features, dropped = key
+                kept = [s for i, s in enumerate(reading.sources) if i not in dropped]
+                lit = replace(reading.features,
+                                          lights=tuple(s.features for s in kept))
+                models[key] = build_model_group(scene, lit, material_features, kept, cache)
             material_tree.apply(material, models[key])
         for obj in objects:
             vertex_shading.remove_modifier(obj)

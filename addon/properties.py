@@ -93,6 +93,12 @@ SceneSettings = _with_proxies("GL_PG_scene", SCENE_PARAMETERS, {
         name="Prune", default=True, update=_rebuild,
         description="Build only the terms the scene uses (off: every term of every light, "
                     "for comparing costs); the image is the same either way"),
+    "tolerance": bpy.props.FloatProperty(
+        name="Tolerance", default=0.0, min=0.0, max=1.0, soft_max=1.0 / 64, precision=5,
+        update=_rebuild,
+        description="Leave a light out of a material where it can add less than this to any "
+                    "colour channel of the objects using it (0: exact; lights that add "
+                    "exactly nothing, such as a spot missing them, always go)"),
     "is_applied": bpy.props.BoolProperty(
         name="Applied", default=False, options={"HIDDEN"},
         description="The GL look is applied to this scene"),

@@ -12,7 +12,7 @@ from __future__ import annotations
 import bpy
 from bpy.app.handlers import persistent
 
-from . import look, scene_reader
+from . import culling, look, scene_reader
 
 _signatures: dict[int, object] = {}
 _busy = False
@@ -23,10 +23,11 @@ _STRUCTURAL = (bpy.types.Light, bpy.types.Material, bpy.types.Scene, bpy.types.C
 
 def signature(scene: bpy.types.Scene) -> object:
     reading = scene_reader.read_scene(scene)
-    materials = tuple((m.name_full, scene_reader.material_features(m, scene.gl_lighting.prune))
-                      for m in look.applied_materials(scene))
+    materials, objects = look.applied_objects(scene)
+    planned = look.plan(scene, reading, materials, objects)
     return (reading.features, tuple((s.object.name, s.mode) for s in reading.sources),
-            scene.camera.name if scene.camera else None, scene.gl_lighting.shading, materials)
+            scene.camera.name if scene.camera else None, scene.gl_lighting.shading,
+            tuple(sorted(planned.items())))
 
 
 def remember(scene: bpy.types.Scene) -> None:
@@ -71,12 +72,21 @@ def values_changed(id_: bpy.types.ID) -> None:
 def _on_depsgraph_update(scene: bpy.types.Scene, depsgraph: bpy.types.Depsgraph) -> None:
     if _busy or not scene.gl_lighting.is_applied:
         return
+    scene = scene.original if scene.is_evaluated else scene
+    moves_matter = None  # whether a move can change culling: found out only when needed
     for update in depsgraph.updates:
         id_ = update.id
         if isinstance(id_, _STRUCTURAL) or (isinstance(id_, bpy.types.Object)
                                             and not update.is_updated_transform):
-            refresh(scene.original if scene.is_evaluated else scene)
+            refresh(scene)
             return
+        if isinstance(id_, bpy.types.Object) and update.is_updated_transform:
+            if moves_matter is None:
+                moves_matter = culling.may_cull_on_move(
+                    scene_reader.read_scene(scene).sources, scene.gl_lighting.tolerance)
+            if moves_matter:
+                refresh(scene)
+                return
 
 
 @persistent
