@@ -97,6 +97,9 @@ class SCENE_PT_gl_lighting(PropertiesPanel, bpy.types.Panel):
         col.prop(settings, "shading", expand=True)
         col.prop(settings, "clamp")
         col.prop(settings, "prune")
+        sub = col.row()
+        sub.active = settings.prune
+        sub.prop(settings, "tolerance")
 
         col = layout.column(heading="Normals")
         row = col.row(align=True)
