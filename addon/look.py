@@ -17,9 +17,11 @@ from ..node_groups.shader_model import MODEL_PREFIX, build_model_group
 from ..node_groups.sources import LIGHT_PREFIX, SCENE_PREFIX
 from ..node_groups.vertex_model import (
     ATTRIBUTE_PREFIX,
+    OBJECT_PREFIX,
     VERTEX_PREFIX,
     build_attribute_group,
-    build_vertex_group,
+    build_object_group,
+    build_vertex_model,
 )
 from . import culling, material_tree, scene_reader, storage, vertex_shading
 
@@ -166,15 +168,24 @@ def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
         attribute_group = build_attribute_group(reading.features.two_sided)
         for material in materials:
             material_tree.apply(material, attribute_group)
+        vertex_models: dict[MaterialFeatures, bpy.types.NodeTree] = {}
+
+        def vertex_model(material_features: MaterialFeatures) -> bpy.types.NodeTree:
+            if material_features not in vertex_models:
+                vertex_models[material_features] = build_vertex_model(
+                    scene, reading.features, material_features, reading.sources, shading,
+                    cache)
+            return vertex_models[material_features]
+
         for obj in objects:
             # Slots without an editable material light with GL's default material.
-            slots = [(m, features[m.name_full]) if m is not None and m.name_full in features
-                     else (None, scene_reader.default_material_features())
+            slots = [(m, vertex_model(features[m.name_full]))
+                     if m is not None and m.name_full in features
+                     else (None, vertex_model(scene_reader.default_material_features()))
                      for m in (slot.material for slot in obj.material_slots)]
-            key = repr([(m.name_full if m else None, f) for m, f in slots])
+            key = repr([(m.name_full if m else None, g.name) for m, g in slots])
             if key not in cache:
-                cache[key] = build_vertex_group(scene, reading.features, slots,
-                                                reading.sources, shading, cache)
+                cache[key] = build_object_group(slots, shading, reading.features.two_sided)
             vertex_shading.ensure_modifier(obj, cache[key])
     report.materials += [m.name for m in materials]
     remove_unused_groups()
@@ -243,7 +254,8 @@ def revert(scene: bpy.types.Scene) -> Report:
     return report
 
 
-GL_GROUP_PREFIXES = (MODEL_PREFIX, LIGHT_PREFIX, SCENE_PREFIX, VERTEX_PREFIX, ATTRIBUTE_PREFIX)
+GL_GROUP_PREFIXES = (MODEL_PREFIX, LIGHT_PREFIX, SCENE_PREFIX, VERTEX_PREFIX, OBJECT_PREFIX,
+                     ATTRIBUTE_PREFIX)
 
 
 def remove_unused_groups() -> None:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import bpy
 
-from ..node_groups.vertex_model import VERTEX_PREFIX
+from ..node_groups.vertex_model import OBJECT_PREFIX
 
 MODIFIER_NAME = "GL Lighting"
 
@@ -16,7 +16,7 @@ MODIFIER_NAME = "GL Lighting"
 def _ours(modifier: bpy.types.Modifier) -> bool:
     return (modifier.type == "NODES" and modifier.name.startswith(MODIFIER_NAME)
             and (modifier.node_group is None
-                 or modifier.node_group.name.startswith(VERTEX_PREFIX)))
+                 or modifier.node_group.name.startswith(OBJECT_PREFIX)))
 
 
 def modifier(obj: bpy.types.Object) -> bpy.types.Modifier | None:

@@ -20,46 +20,27 @@ from . import model
 from .drivers import Var, drive, prop_path
 from .expr import VECTOR, Expr, input_, inputs_of, labelled, normalize
 from .interface import SocketSpec, ensure_group, group_io
-from .node_builder import connect, emit
+from .node_builder import connect, emit, set_socket_value
 from .parameters import MATERIAL_PARAMETERS
 from .sources import GEOMETRY_TREE, SHADER_TREE, LightSource, bind_sources
 
 VERTEX_PREFIX = "GL Vertex Model · "
+OBJECT_PREFIX = "GL Vertex Object · "
 ATTRIBUTE_PREFIX = "GL Attribute Color"
 FRONT, BACK = "gl_lighting_color", "gl_lighting_color_back"
 Shading = Literal["FLAT", "GOURAUD"]
 DOMAIN = {"FLAT": "FACE", "GOURAUD": "CORNER"}
+_PARAMETERS = {p.name.capitalize(): p for p in MATERIAL_PARAMETERS}
 
 
-def vertex_group_name(scene: bpy.types.Scene, scene_features: model.SceneFeatures,
-                      materials: list[tuple[bpy.types.Material | None, model.MaterialFeatures]],
-                      sources: list[LightSource], shading: Shading) -> str:
-    identity = repr((scene.name_full, scene_features,
-                     [(m.name_full if m else None, f) for m, f in materials],
-                     [(s.object.name_full, s.mode) for s in sources], shading))
-    digest = hashlib.sha1(identity.encode()).hexdigest()[:6]
-    return f"{VERTEX_PREFIX}{shading.lower()} · {len(materials)} slots · {digest}"
+def _digest(identity: object) -> str:
+    return hashlib.sha1(repr(identity).encode()).hexdigest()[:6]
 
 
-def _material_values(tree: bpy.types.NodeTree, material: bpy.types.Material, prefix: str,
-                     needed: set[str], y: float) -> dict[str, object]:
-    """Driven nodes carrying one material's GL values into the tree."""
-    bind: dict[str, object] = {}
-    for row, parameter in enumerate(p for p in MATERIAL_PARAMETERS
-                                    if f"{prefix}_{p.name}" in needed):
-        if parameter.is_color:
-            node = tree.nodes.new("ShaderNodeCombineXYZ")
-            for i in range(3):
-                drive(node.inputs[i], "default_value", -1, "v",
-                      [Var("v", material, prop_path(parameter.key, i))])
-        else:
-            node = tree.nodes.new("ShaderNodeValue")
-            drive(node.outputs[0], "default_value", -1, "v",
-                  [Var("v", material, prop_path(parameter.key))])
-        node.label = f"{material.name}: {parameter.label}"
-        node.location = (-900.0, y - 140.0 * row)
-        bind[f"{prefix}_{parameter.name}"] = node.outputs[0]
-    return bind
+def _material_sockets(needed: set[str]) -> list[SocketSpec]:
+    return [SocketSpec(p.name.capitalize(), "color" if p.is_color else "float",
+                       f"{p.gl_name} of the material")
+            for p in MATERIAL_PARAMETERS if f"m_{p.name}" in needed]
 
 
 def _corner_normal(tree: bpy.types.NodeTree) -> bpy.types.NodeSocket:
@@ -129,13 +110,14 @@ def _select_by_material(tree: bpy.types.NodeTree, colors: list, x: float):
     return switch.outputs[0]
 
 
-def build_vertex_group(scene: bpy.types.Scene, scene_features: model.SceneFeatures,
-                       materials: list[tuple[bpy.types.Material | None,
-                                             model.MaterialFeatures]],
+def build_vertex_model(scene: bpy.types.Scene, scene_features: model.SceneFeatures,
+                       material_features: model.MaterialFeatures,
                        sources: list[LightSource], shading: Shading,
                        cache: dict[str, bpy.types.NodeTree]) -> bpy.types.NodeTree:
-    """The Geometry Nodes group that lights every vertex (GOURAUD) or face (FLAT) of a mesh
-    whose material slots hold ``materials`` (a None slot gets GL's default material)."""
+    """The lighting of one kind of material, per vertex (GOURAUD) or face (FLAT), as a
+    Geometry Nodes group: material values in, colour fields out (front, and back when
+    two-sided). Shared by every object and material with these features, like the shader
+    model groups; the per-object wrapper (:func:`build_object_group`) feeds the values."""
     front_n = labelled(normalize(input_("world_normal", VECTOR)), "n")
     sides: list[tuple[str, Expr]] = [(FRONT, front_n)]
     if scene_features.two_sided:
@@ -145,41 +127,73 @@ def build_vertex_group(scene: bpy.types.Scene, scene_features: model.SceneFeatur
         view = labelled(normalize(input_("eye", VECTOR) - position), "v")
     else:
         view = input_("view_axis", VECTOR)
-    outputs: list[Expr] = []
-    for _, normal in sides:
-        surface = model.Surface(position=position, normal=normal, view=view)
-        outputs += [model.material_color(scene_features, features, surface, prefix=f"m{k}")
-                    for k, (_, features) in enumerate(materials)]
+    outputs = [model.material_color(scene_features, material_features,
+                                    model.Surface(position=position, normal=n, view=view))
+               for _, n in sides]
     needed = inputs_of(outputs)
 
-    name = vertex_group_name(scene, scene_features, materials, sources, shading)
-    geometry = SocketSpec("Geometry", "geometry")
-    tree = ensure_group(name, GEOMETRY_TREE, [geometry], [geometry])
+    inputs = _material_sockets(needed)
+    name = (f"{VERTEX_PREFIX}{shading.lower()} · {len(sources)} lights · "
+            + _digest((scene.name_full, scene_features, material_features,
+                       [(s.object.name_full, s.mode) for s in sources], shading)))
+    tree = ensure_group(name, GEOMETRY_TREE, inputs,
+                        [SocketSpec(attribute, "color") for attribute, _ in sides])
     group_in, group_out = group_io(tree, 0.0)
     group_in.location = (-1600.0, 600.0)
-    bind = _world_surface(tree, shading)
+    bind: dict[str, object] = {f"m_{spec.name.lower()}": group_in.outputs[spec.name]
+                               for spec in inputs}
+    bind.update(_world_surface(tree, shading))
     bind.update(bind_sources(tree, scene, sources, needed, cache))
-    for k, (material, _) in enumerate(materials):
-        if material is not None:
-            bind.update(_material_values(tree, material, f"m{k}", needed, -800.0 * k))
-        else:  # an empty slot renders with GL's default material
-            bind.update({f"m{k}_{p.name}": p.default for p in MATERIAL_PARAMETERS})
     emitted = emit(tree, outputs, bind, origin=(-400.0, 0.0))
-    right = max((n.location.x for n in emitted.nodes), default=0.0) + 250.0
+    group_out.location.x = max((n.location.x for n in emitted.nodes), default=0.0) + 250.0
+    for (attribute, _), source in zip(sides, emitted.sources, strict=True):
+        connect(tree, source, group_out.inputs[attribute])
+    return tree
 
+
+def build_object_group(slots: list[tuple[bpy.types.Material | None, bpy.types.NodeTree]],
+                       shading: Shading, two_sided: bool) -> bpy.types.NodeTree:
+    """The modifier's group for a mesh whose material slots hold ``slots`` (material, its
+    vertex model): each slot's model fed with that material's live values (drivers of its
+    ``gl_*`` custom properties; None: GL's default material), chosen per face by material
+    index, and stored as ``gl_lighting_color`` (and ``_back``)."""
+    identity = [(m.name_full if m else None, g.name) for m, g in slots]
+    geometry = SocketSpec("Geometry", "geometry")
+    tree = ensure_group(f"{OBJECT_PREFIX}{shading.lower()} · {len(slots)} slots · "
+                        f"{_digest((identity, two_sided))}", GEOMETRY_TREE, [geometry],
+                        [geometry])
+    group_in, group_out = group_io(tree, 0.0)
+    attributes = [FRONT, BACK] if two_sided else [FRONT]
+    colors: dict[str, list] = {a: [] for a in attributes}
+    for k, (material, vertex_model) in enumerate(slots):
+        node = tree.nodes.new("GeometryNodeGroup")
+        node.node_tree, node.location = vertex_model, (0.0, -250.0 * k)
+        node.label = material.name if material else "GL default material"
+        for socket in node.inputs:
+            parameter = _PARAMETERS[socket.name]
+            if material is None:
+                set_socket_value(socket, parameter.default)
+            elif parameter.is_color:
+                for i in range(3):
+                    drive(socket, "default_value", i, "v",
+                          [Var("v", material, prop_path(parameter.key, i))])
+            else:
+                drive(socket, "default_value", -1, "v",
+                      [Var("v", material, prop_path(parameter.key))])
+        for attribute in attributes:
+            colors[attribute].append(node.outputs[attribute])
     geometry_socket = group_in.outputs["Geometry"]
-    per_side = len(materials)
-    for s, (attribute, _) in enumerate(sides):
-        colors = emitted.sources[s * per_side:(s + 1) * per_side]
+    for s, attribute in enumerate(attributes):
         store = tree.nodes.new("GeometryNodeStoreNamedAttribute")
         store.data_type, store.domain = "FLOAT_COLOR", DOMAIN[shading]
         store.inputs["Name"].default_value = attribute
-        store.location = (right + 250.0 + 200.0 * s, 0.0)
+        store.location = (600.0 + 200.0 * s, 0.0)
         tree.links.new(geometry_socket, store.inputs["Geometry"])
-        connect(tree, _select_by_material(tree, colors, right), store.inputs["Value"])
+        connect(tree, _select_by_material(tree, colors[attribute], 400.0),
+                store.inputs["Value"])
         geometry_socket = store.outputs["Geometry"]
     tree.links.new(geometry_socket, group_out.inputs["Geometry"])
-    group_out.location = (right + 700.0, 0.0)
+    group_out.location = (1100.0, 0.0)
     return tree
 
 

@@ -48,7 +48,7 @@ def assert_applied(material) -> None:
 def assert_shading_modifier(obj, shading: str) -> None:
     """GOURAUD/FLAT: the add-on's Geometry Nodes modifier, last; PHONG: none of it."""
     ours = [m for m in obj.modifiers if m.type == "NODES" and m.node_group is not None
-            and m.node_group.name.startswith("GL Vertex Model")]
+            and m.node_group.name.startswith("GL Vertex Object")]
     if shading == "PHONG":
         assert not ours
     else:

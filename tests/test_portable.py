@@ -22,7 +22,7 @@ from exact_render import read_exr, render, set_up_exact_cycles
 BACKUP = "gl_lighting_backup"
 TAG = "gl_lighting"
 GL_GROUP_PREFIXES = ("GL Model · ", "GL Light · ", "GL Scene · ", "GL Vertex Model · ",
-                     "GL Attribute Color")
+                     "GL Vertex Object · ", "GL Attribute Color")
 WIDTH, HEIGHT = 24, 18
 
 # Runs in a fresh process whose user folder is empty: no add-on, default preferences.

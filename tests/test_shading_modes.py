@@ -194,7 +194,7 @@ def test_switching_back_to_phong_removes_the_modifier_and_vertex_groups(gl):
     assert bpy.ops.gl_lighting.set_shading(mode="PHONG") == {"FINISHED"}
     assert list(obj.modifiers) == []
     names = [g.name for g in bpy.data.node_groups]
-    assert not any(n.startswith(("GL Vertex Model", "GL Attribute Color")) for n in names)
+    assert not any(n.startswith(("GL Vertex", "GL Attribute Color")) for n in names)
     assert any(n.startswith("GL Model") for n in names)
     assert not any(n.endswith((".001", ".002")) for n in names)
 
