@@ -27,7 +27,12 @@ def build(scene: bpy.types.Scene) -> None:
     common.mesh_object(scene, "Floor", common.grid_mesh("Floor", 8.0, 8.0, 6, 6), floor,
                        smooth=False)
 
-    common.gl_light(scene, "Spot", "SPOT", (-1.0, -1.2, 5.0), target=(0.0, 0.0, 0.0),
-                    spot_cutoff=30.0, spot_exponent=10.0)
+    # A wide spot for the sphere, and a narrow one aimed at the centre of a floor face: its
+    # pool (radius 5·tan 8° = 0.7) falls between the vertices (0.94 away), so per-vertex
+    # lighting misses it altogether and per-pixel lighting shows it.
+    common.gl_light(scene, "Spot", "SPOT", (-1.0, -1.2, 5.0), target=(0.0, 0.0, 1.0),
+                    spot_cutoff=25.0, spot_exponent=10.0)
+    common.gl_light(scene, "Pin Spot", "SPOT", (0.667, -2.0, 5.0), target=(0.667, -2.0, 0.0),
+                    spot_cutoff=8.0, spot_exponent=2.0)
     common.camera(scene, (0.0, -8.5, 5.5), (0.0, 0.0, 0.5), lens=38.0)
     common.apply_gl_look(scene)
