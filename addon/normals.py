@@ -514,12 +514,4 @@ class GL_LIGHTING_OT_restore_normals(bpy.types.Operator):
 
 classes = (GL_LIGHTING_OT_set_normals, GL_LIGHTING_OT_restore_normals)
 
-
-def register() -> None:
-    for cls in classes:
-        bpy.utils.register_class(cls)
-
-
-def unregister() -> None:
-    for cls in reversed(classes):
-        bpy.utils.unregister_class(cls)
+register, unregister = bpy.utils.register_classes_factory(classes)

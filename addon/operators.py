@@ -90,12 +90,4 @@ class GL_LIGHTING_OT_set_shading(bpy.types.Operator):
 
 classes = (GL_LIGHTING_OT_apply, GL_LIGHTING_OT_revert, GL_LIGHTING_OT_set_shading)
 
-
-def register() -> None:
-    for cls in classes:
-        bpy.utils.register_class(cls)
-
-
-def unregister() -> None:
-    for cls in reversed(classes):
-        bpy.utils.unregister_class(cls)
+register, unregister = bpy.utils.register_classes_factory(classes)
