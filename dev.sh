@@ -2,11 +2,12 @@
 # GL Lighting development entry point.
 #
 #   ./dev.sh test [pytest args]   run tests/ under every bpy in ${GL_BPY_VERSIONS:-5.0.1 4.2.23}
-#   ./dev.sh render [args]        python -m sample_scenes.render_main [args]   (bpy 5.0.1)
+#   ./dev.sh render [args]        python -m sample_scenes.compare_main [args]  (bpy 5.0.1)
 #   ./dev.sh lint [ruff args]     ruff check                                   (bpy 5.0.1 venv)
 #   ./dev.sh build [args]         build + validate the extension zip into dist/ (bpy 5.0.1)
 #   ./dev.sh venv [version]       only create/update .venv/bpy-<version>; print its path
 #   ./dev.sh bench-vertex [args]  numpy and Geometry Nodes per-vertex shading speed  (bpy 5.0.1)
+#   ./dev.sh bench [args]         tools/benchmark.py: nodes, render targets, memory (bpy 5.0.1)
 #
 # Each bpy version gets its own virtual environment, .venv/bpy-<version>, created with
 # ${GL_PYTHON:-python3.11} and filled from tools/requirements-<version>.txt. It is reused as long
@@ -24,7 +25,7 @@ say() { printf '%s\n' "dev.sh: $*" >&2; }
 die() { say "ERROR: $*"; exit 1; }
 
 usage() {
-    sed -n '2,13p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
 }
 
 # ensure_venv VERSION [EXTRA_REQUIREMENTS_FILE...]
@@ -144,8 +145,9 @@ cmd_test() {
 }
 
 cmd_render() {
+    # The main job: the default sample scene's GL look against Cycles -> out/<scene>/report.html
     ensure_venv "$DEFAULT_BPY"
-    exec "$(venv_python "$DEFAULT_BPY")" -m sample_scenes.render_main "$@"
+    exec "$(venv_python "$DEFAULT_BPY")" -m sample_scenes.compare_main "$@"
 }
 
 cmd_lint() {
@@ -161,6 +163,11 @@ cmd_build() {
 cmd_bench_vertex() {
     ensure_venv "$DEFAULT_BPY"
     exec "$(venv_python "$DEFAULT_BPY")" tools/benchmark_vertex.py "$@"
+}
+
+cmd_bench() {
+    ensure_venv "$DEFAULT_BPY"
+    exec "$(venv_python "$DEFAULT_BPY")" tools/benchmark.py "$@"
 }
 
 cmd_venv() {
@@ -179,6 +186,7 @@ main() {
         build) cmd_build "$@" ;;
         venv) cmd_venv "$@" ;;
         bench-vertex) cmd_bench_vertex "$@" ;;
+        bench) cmd_bench "$@" ;;
         -h | --help | help) usage ;;
         "") usage; exit 2 ;;
         *) say "unknown command: $cmd"; usage >&2; exit 2 ;;

@@ -18,6 +18,7 @@ from ..node_groups.parameters import (
     by_name,
 )
 from . import look, material_tree, scene_reader
+from .compare import ui as compare_ui
 
 GL_MAX_LIGHTS = 8  # GL_MAX_LIGHTS of OpenGL 1.x (at least 8)
 _LIGHT = by_name(LIGHT_PARAMETERS)
@@ -107,6 +108,7 @@ class SCENE_PT_gl_lighting(PropertiesPanel, bpy.types.Panel):
         row.operator("gl_lighting.restore_normals", text="", icon="LOOP_BACK")
 
         draw_light_count_note(layout, scene)
+        compare_ui.draw(layout, context)
 
 
 class DATA_PT_gl_lighting_light(PropertiesPanel, bpy.types.Panel):
@@ -199,12 +201,4 @@ class MATERIAL_PT_gl_lighting(PropertiesPanel, bpy.types.Panel):
 
 classes = (SCENE_PT_gl_lighting, DATA_PT_gl_lighting_light, MATERIAL_PT_gl_lighting)
 
-
-def register() -> None:
-    for cls in classes:
-        bpy.utils.register_class(cls)
-
-
-def unregister() -> None:
-    for cls in reversed(classes):
-        bpy.utils.unregister_class(cls)
+register, unregister = bpy.utils.register_classes_factory(classes)

@@ -26,6 +26,7 @@ DESCRIPTIONS: dict[str, str] = {
     "low_poly": "a 12×6 sphere and a coarse plane under a spot: flat/Gouraud/Phong comparison",
     "analytic": "a sphere and a torus from their equations, lit with their analytic normals "
                 "beside the same meshes with averaged normals",
+    "lambert_spheres": "three Lambert spheres under one Physical spot: GL equals Cycles exactly",
 }
 DEFAULT = "materials_grid"
 

@@ -74,7 +74,7 @@ def colormap(values: np.ndarray) -> np.ndarray:
 
 
 def label_scale(height: int) -> int:
-    return 2 if height >= 240 else 1
+    return 2 if height >= 150 else 1
 
 
 def colorbar_width(height: int) -> int:

@@ -32,7 +32,7 @@ import math
 
 RGB = tuple[float, float, float]
 FOUR_PI_SQUARED = 4.0 * math.pi * math.pi
-MAX_SHININESS = 128.0  # GL's range; a Principled roughness near 0 would ask for more
+MAX_SHININESS = 1e4  # beyond GL's 0–128 (allowed here); a roughness of 0 would ask for ∞
 
 MAPPING_NOTES = (
     "Diffuse d_cm → Diffuse BSDF (Lambert) of colour d_cm; exact with 'PHYSICAL' lights.",
@@ -55,7 +55,7 @@ def roughness_from_shininess(shininess: float) -> float:
 
 
 def shininess_from_roughness(roughness: float) -> float:
-    """Inverse of :func:`roughness_from_shininess`, within GL's range 0–128."""
+    """Inverse of :func:`roughness_from_shininess`, at most ``MAX_SHININESS``."""
     r4 = max(roughness, 0.0) ** 4
     if r4 <= 2.0 / (MAX_SHININESS + 2.0):
         return MAX_SHININESS

@@ -127,10 +127,11 @@ def items(options: Options) -> list[Item]:
     for shading in [s for s in SHADINGS if s in options.shadings]:
         for model in [m for m in SPECULAR_MODELS if m in options.specular_models]:
             variant = f"{shading.lower()}-{model.lower()}"
-            result.append(Item(f"cycles-gl-{variant}", f"gl {shading} {model}", "CYCLES",
+            result.append(Item(f"cycles-gl-{variant}", f"gl {variant.replace('-', ' ')}",
+                               "CYCLES",
                                "GL", options.gl_samples, "model", shading, model))
             if eevee:
-                result.append(Item(f"eevee-gl-{variant}", f"eevee gl {shading} {model}",
+                result.append(Item(f"eevee-gl-{variant}", f"eevee gl {variant.replace('-', ' ')}",
                                    "EEVEE", "GL", 1, "model", shading, model))
     return result
 
@@ -138,7 +139,10 @@ def items(options: Options) -> list[Item]:
 def output_folder(path: str) -> Path:
     import bpy
 
-    return Path(bpy.path.abspath(path)).expanduser()
+    if path.startswith("//") and not bpy.data.filepath:
+        raise CompareError(f"output folder {path}: '//' is relative to the .blend file, and "
+                           "this file is not saved yet; save it or choose an absolute folder")
+    return Path(bpy.path.abspath(path)).expanduser().resolve()
 
 
 def check_writable(out: Path) -> None:

@@ -9,9 +9,11 @@ back exactly. What is fixed for every render, and why:
   Combined pass of one camera view at one instant;
 - one view layer (the active one), so the Render Result holds what was asked for;
 - Cycles: no denoising, no adaptive sampling, no time limit and no sample clamping (the
-  reference must converge to the unbiased image), and a pixel filter of ``filter_width``
-  (default 0.01 px: every sample lands on the pixel centre, so the GL look is exact at one
-  sample and every Cycles error is noise, none anti-aliasing).
+  reference must converge to the unbiased image), and a Gaussian pixel filter of
+  ``filter_width`` (default 0.01 px: every sample lands within 0.005 px of the pixel centre,
+  so the GL look is exact at one sample and every Cycles error is noise, none
+  anti-aliasing). Not Box: Cycles' box filter is one pixel wide whatever its width says
+  (measured: edges stay anti-aliased).
 """
 
 from __future__ import annotations
@@ -48,7 +50,7 @@ def set_up(scene: bpy.types.Scene, restorer: Restorer, width: int, height: int,
     cycles = scene.cycles
     for name, value in (("use_denoising", False), ("use_adaptive_sampling", False),
                         ("time_limit", 0.0), ("sample_clamp_direct", 0.0),
-                        ("sample_clamp_indirect", 0.0), ("pixel_filter_type", "BOX"),
+                        ("sample_clamp_indirect", 0.0), ("pixel_filter_type", "GAUSSIAN"),
                         ("filter_width", max(filter_width, 0.01))):
         restorer.set(cycles, name, value)
     _exr_output(render.image_settings, restorer)
@@ -57,11 +59,15 @@ def set_up(scene: bpy.types.Scene, restorer: Restorer, width: int, height: int,
 def _exr_output(settings, restorer: Restorer) -> None:
     """Single-layer 32-bit RGBA EXR in scene-linear Rec.709. The old settings are restored
     format first (5.0: media type before format), the rest after, as Blender validates each
-    value against the format."""
+    value against the format; then the linear colour space, which 5.0 resets whenever the
+    format changes. (Where it was never set, as in a fresh 5.0 file, it reads as '' and no
+    API can unset it again: it keeps the format's default, the value Blender shows.)"""
     names = [p.identifier for p in settings.bl_rna.properties
              if not p.is_readonly and p.type in {"ENUM", "INT", "FLOAT", "BOOLEAN"}]
     first = [n for n in ("media_type", "file_format") if n in names]
     old = {n: getattr(settings, n) for n in names}
+    linear = settings.linear_colorspace_settings
+    old_linear = linear.name
 
     def undo() -> None:
         for name in first + [n for n in names if n not in first]:
@@ -70,6 +76,8 @@ def _exr_output(settings, restorer: Restorer) -> None:
                     setattr(settings, name, old[name])
                 except (TypeError, ValueError):  # not valid for the format: Blender's own
                     pass
+        if old_linear and linear.name != old_linear:
+            linear.name = old_linear
 
     restorer.on_restore(undo)
     if "media_type" in names:
@@ -82,9 +90,9 @@ def _exr_output(settings, restorer: Restorer) -> None:
 
 
 def use_engine(scene: bpy.types.Scene, restorer: Restorer, engine: str, samples: int,
-               max_bounces: int | None) -> None:
+               max_bounces: int, seed: int) -> None:
     """Switch to ``engine`` ('CYCLES' | 'EEVEE') with this many samples (and, for Cycles,
-    this bounce limit; None keeps the scene's)."""
+    this bounce limit and seed)."""
     try:
         restorer.set(scene.render, "engine", ENGINE_IDS[engine])
     except TypeError:
@@ -92,8 +100,8 @@ def use_engine(scene: bpy.types.Scene, restorer: Restorer, engine: str, samples:
                                 f"(no render engine {ENGINE_IDS[engine]!r})") from None
     if engine == "CYCLES":
         restorer.set(scene.cycles, "samples", samples)
-        if max_bounces is not None:
-            restorer.set(scene.cycles, "max_bounces", max_bounces)
+        restorer.set(scene.cycles, "max_bounces", max_bounces)
+        restorer.set(scene.cycles, "seed", seed)
     else:
         restorer.set(scene.eevee, "taa_render_samples", samples)
 

@@ -23,6 +23,15 @@ def _plain(value: Any) -> Any:
         return value
 
 
+def _is_unset(owner: Any, name: str) -> bool:
+    """A property stored as an ID property (add-ons' ones, such as Cycles' settings in 4.2)
+    that was never set: restoring it means unsetting it, not writing its default."""
+    try:
+        return not owner.is_property_set(name)
+    except (TypeError, AttributeError):
+        return False
+
+
 class Restorer:
     """Records changes; :meth:`restore` undoes them all, newest first, even if some fail."""
 
@@ -35,8 +44,11 @@ class Restorer:
         key = (owner.as_pointer(), name)
         if key not in self._seen:
             self._seen.add(key)
-            old = _plain(getattr(owner, name))
-            self._undo.append(lambda: setattr(owner, name, old))
+            if _is_unset(owner, name):  # 4.2 would keep storage for a value never set
+                self._undo.append(lambda: owner.property_unset(name))
+            else:
+                old = _plain(getattr(owner, name))
+                self._undo.append(lambda: setattr(owner, name, old))
         if _plain(getattr(owner, name)) != _plain(value):
             setattr(owner, name, value)
 
