@@ -55,7 +55,8 @@ def _light_colors(source: LightSource) -> tuple[tuple[float, ...], ...]:
     light = source.object.data
     if source.mode == "PHYSICAL":
         scale = math.pi if light.type == "SUN" else FOUR_PI_SQUARED
-        value = tuple(c * light.energy / scale for c in light.color)
+        power = light.energy * 2.0 ** getattr(light, "exposure", 0.0)
+        value = tuple(c * power / scale for c in light.color)
         return (0.0, 0.0, 0.0), value, value
     return tuple(storage.get_value(light, _LIGHT[n])  # type: ignore[return-value]
                  for n in ("ambient", "diffuse", "specular"))

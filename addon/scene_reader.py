@@ -115,6 +115,9 @@ def read_scene(scene: bpy.types.Scene) -> SceneReading:
         mode = light.gl_lighting.mode
         if mode == "PHYSICAL" and light.energy == 0.0:
             warnings.append(f"'{obj.name}' has zero power: it adds nothing")
+        if mode == "PHYSICAL" and getattr(light, "use_temperature", False):
+            warnings.append(f"'{obj.name}': Physical mode uses the light's Color, not its "
+                            "colour temperature")
         features = (light_features(light, mode) if settings.prune
                     else full_light_features(GL_TYPES[light.type]))
         sources.append(LightSource(obj, features, mode))

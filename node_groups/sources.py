@@ -86,8 +86,12 @@ def _color_driver(source: LightSource, field: str, node: bpy.types.Node) -> None
     for i in range(3):
         if source.mode == "PHYSICAL":
             scale = math.pi if light.type == "SUN" else FOUR_PI_SQUARED
-            drive(node.inputs[i], "default_value", -1, f"c*e/{scale!r}",
-                  [Var("c", light, f"color[{i}]"), Var("e", light, "energy")])
+            variables = [Var("c", light, f"color[{i}]"), Var("e", light, "energy")]
+            expression = f"c*e/{scale!r}"
+            if hasattr(light, "exposure"):  # Blender 5.0: the power scales by 2^exposure
+                variables.append(Var("x", light, "exposure"))
+                expression = f"c*e*pow(2,x)/{scale!r}"
+            drive(node.inputs[i], "default_value", -1, expression, variables)
         else:
             drive(node.inputs[i], "default_value", -1, "v",
                   [Var("v", light, prop_path(_LIGHT[field].key, i))])

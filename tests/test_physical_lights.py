@@ -80,3 +80,20 @@ def test_gl_look_equals_cycles_for_lambert_and_physical_lights(gl, kind):
     relative = error / np.maximum(reference, 1e-2)
     worst = np.unravel_index(relative.argmax(), relative.shape)[0]
     assert relative.max() <= RELATIVE, (reference[worst], gl_look.color[covered][worst])
+
+
+def test_physical_light_follows_exposure_where_blender_has_it(gl):
+    scene = _scene("POINT")
+    light = bpy.data.lights["Light"]
+    if not hasattr(light, "exposure"):
+        pytest.skip("this Blender has no light exposure")
+    light.exposure = 1.5
+    exact_render.set_up_exact_cycles(scene, 48, 36)
+    physically_based = exact_render.render(scene)
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    gl_look = exact_render.render(scene)
+    covered = physically_based.covered & gl_look.covered
+    reference = physically_based.color[covered]
+    assert reference.max() > 0.1
+    relative = np.abs(gl_look.color[covered] - reference) / np.maximum(reference, 1e-2)
+    assert relative.max() <= RELATIVE
