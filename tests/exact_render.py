@@ -1,8 +1,10 @@
-"""Exact Cycles renders for pixel tests: one sample, a box filter of width 0.01, no bounces,
-no denoising, Position and Normal passes, 32-bit multilayer EXR read back with OpenEXR.
+"""Exact Cycles renders for pixel tests: one sample, no bounces, no denoising, Position and
+Normal passes, 32-bit multilayer EXR read back with OpenEXR.
 
-With these settings every covered pixel is one camera ray, and the Position and Normal
-passes say exactly where it hit, so the float64 reference can be evaluated at that pixel.
+With one sample every covered pixel is one camera ray, and the Position and Normal passes
+say exactly where it hit, so the float64 reference can be evaluated at that pixel. (The Box
+filter set here is one pixel wide whatever its width says, so the ray falls anywhere in the
+pixel; that does not matter, the passes record where.)
 """
 
 from __future__ import annotations
