@@ -91,11 +91,19 @@ def evaluated_node_count(tree: bpy.types.NodeTree, node: bpy.types.Node) -> int:
     linked upstream of it, group nodes expanded through the outputs actually used (an
     unlinked node is never evaluated). Group Input/Output and reroutes are not counted."""
     seen: set[tuple] = set()
+    # NodeSocket.links scans every link of the tree on each call: index each tree once.
+    links_into: dict[int, dict[tuple[str, str], list]] = {}
 
     def follow(tree, socket, path) -> None:
-        for link in socket.links:
-            if link.is_valid and not link.is_muted:
-                visit(tree, link.from_node, link.from_socket, path)
+        index = links_into.get(tree.as_pointer())
+        if index is None:
+            index = links_into[tree.as_pointer()] = {}
+            for link in tree.links:
+                if link.is_valid and not link.is_muted:
+                    key = (link.to_node.name, link.to_socket.identifier)
+                    index.setdefault(key, []).append(link)
+        for link in index.get((socket.node.name, socket.identifier), ()):
+            visit(tree, link.from_node, link.from_socket, path)
 
     def visit(tree, node, out_socket, path) -> None:
         key = (path, node.name, out_socket.identifier if out_socket else "")

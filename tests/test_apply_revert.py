@@ -577,3 +577,21 @@ def test_two_scenes_sharing_a_light(gl, tmp_path):
         f"applying in B changed A's render by {changed_a}; reverting A changed B's by "
         f"{changed_b}")
     td.assert_same(before, snapshot())
+
+
+@pytest.mark.parametrize("before", ["FRONT", None])
+def test_emission_sampling_is_off_while_applied_and_restored_after(gl, before):
+    """The look turns Cycles' emission sampling off (nothing samples it: same image, no light
+    tree to build) and revert gives back the user's setting, set or unset."""
+    td.basic_scene()
+    material = td.new_material("Sampled")
+    td.add_mesh_object("Object", material)
+    if before is not None:
+        material.cycles.emission_sampling = before
+    was_set = material.cycles.is_property_set("emission_sampling")
+    value = material.cycles.emission_sampling
+    apply()
+    assert material.cycles.emission_sampling == "NONE"
+    revert()
+    assert material.cycles.emission_sampling == value
+    assert material.cycles.is_property_set("emission_sampling") == was_set
