@@ -11,6 +11,7 @@ from dataclasses import dataclass, field, replace
 
 import bpy
 
+from ..node_groups import interface
 from ..node_groups.model import MaterialFeatures
 from ..node_groups.parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS
 from ..node_groups.shader_model import MODEL_PREFIX, build_model_group
@@ -144,6 +145,17 @@ def plan(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
 
 def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
            objects: list[bpy.types.Object], report: Report) -> None:
+    try:
+        _build_pass(scene, materials, objects, report)
+    except BaseException:
+        interface.abandon_rebuilds()
+        raise
+    interface.finish_rebuilds()
+    remove_unused_groups()
+
+
+def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
+                objects: list[bpy.types.Object], report: Report) -> None:
     reading = scene_reader.read_scene(scene)
     report.warnings += reading.warnings
     _ensure_values(scene, reading)
@@ -183,12 +195,12 @@ def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
                      if m is not None and m.name_full in features
                      else (None, vertex_model(scene_reader.default_material_features()))
                      for m in (slot.material for slot in obj.material_slots)]
-            key = repr([(m.name_full if m else None, g.name) for m, g in slots])
+            key = repr([(m.name_full if m else None, interface.final_name(g))
+                        for m, g in slots])
             if key not in cache:
                 cache[key] = build_object_group(slots, shading, reading.features.two_sided)
             vertex_shading.ensure_modifier(obj, cache[key])
     report.materials += [m.name for m in materials]
-    remove_unused_groups()
 
 
 def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None) -> Report:

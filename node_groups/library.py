@@ -16,7 +16,7 @@ import bpy
 from . import terms
 from .expr import FLOAT, VECTOR, Expr, clamp01, cos_, dot, greater_than, input_, length
 from .expr import normalize as normalize_
-from .interface import SocketSpec, ensure_group, group_io
+from .interface import SocketSpec, ensure_group, finish_rebuilds, group_io
 from .node_builder import connect, emit
 
 TREE = "ShaderNodeTree"
@@ -158,4 +158,5 @@ def ensure_library_group(name: str, refresh: bool = False) -> bpy.types.NodeTree
     width = max((n.location.x for n in emitted.nodes), default=0.0)
     group_out.location.x = width + 250.0
     connect(tree, emitted.sources[0], group_out.inputs[definition.output.name])
-    return tree
+    finish_rebuilds()
+    return bpy.data.node_groups[name]

@@ -19,7 +19,7 @@ import bpy
 from . import model
 from .drivers import Var, drive, prop_path
 from .expr import VECTOR, Expr, input_, inputs_of, labelled, normalize
-from .interface import SocketSpec, ensure_group, group_io
+from .interface import SocketSpec, ensure_group, final_name, group_io
 from .node_builder import connect, emit, set_socket_value
 from .parameters import MATERIAL_PARAMETERS
 from .sources import GEOMETRY_TREE, SHADER_TREE, LightSource, bind_sources
@@ -157,7 +157,7 @@ def build_object_group(slots: list[tuple[bpy.types.Material | None, bpy.types.No
     vertex model): each slot's model fed with that material's live values (drivers of its
     ``gl_*`` custom properties; None: GL's default material), chosen per face by material
     index, and stored as ``gl_lighting_color`` (and ``_back``)."""
-    identity = [(m.name_full if m else None, g.name) for m, g in slots]
+    identity = [(m.name_full if m else None, final_name(g)) for m, g in slots]
     geometry = SocketSpec("Geometry", "geometry")
     tree = ensure_group(f"{OBJECT_PREFIX}{shading.lower()} · {len(slots)} slots · "
                         f"{_digest((identity, two_sided))}", GEOMETRY_TREE, [geometry],
