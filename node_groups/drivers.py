@@ -45,10 +45,13 @@ def drive(owner: bpy.types.bpy_struct, prop: str, index: int, expression: str,
             target.id = var.id
             target.data_path = var.path
     driver.expression = expression
-    # A driver added from Python gets a default Generator modifier; drop it so the value
-    # passes through unchanged.
+    # A driver added from Python comes with a mapping curve: a Generator modifier in 4.2,
+    # keyframes (0, 0) and (1, 1) in 5.0, through which the value passes (5.0 turns 5e-5
+    # into 0 and 0.5 into 0.49999994). Drop both, so the value passes through unchanged.
     for modifier in list(fcurve.modifiers):
         fcurve.modifiers.remove(modifier)
+    while fcurve.keyframe_points:
+        fcurve.keyframe_points.remove(fcurve.keyframe_points[0])
     return fcurve
 
 

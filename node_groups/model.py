@@ -118,6 +118,9 @@ class Surface:
     position: Expr = field(default_factory=lambda: input_("position", VECTOR))
     normal: Expr = field(default_factory=lambda: input_("normal", VECTOR))
     view: Expr = field(default_factory=lambda: input_("view", VECTOR))
+    # Form l as VP·(1/|VP|) instead of NORMALIZE(VP): Geometry Nodes' NORMALIZE gives 0 for
+    # |VP|² ≤ 1e-35, which loses the light within 3e-18 of it (the shader's does not).
+    divide_by_length: bool = False
 
 
 def light_input(index: int, name: str) -> Expr:
@@ -142,7 +145,10 @@ def light_term(index: int, light: LightFeatures, material: MaterialFeatures,
         l, d, d2 = get("axis"), None, None
     else:
         to_light = labelled(get("position") - surface.position, "VP")
-        l = labelled(normalize(to_light), "l")
+        if surface.divide_by_length:
+            l = labelled(to_light * (1.0 / length(to_light)), "l")
+        else:
+            l = labelled(normalize(to_light), "l")
         k = light.attenuation or (False, False, False)
         d = labelled(length(to_light), "d") if k[1] else None
         d2 = labelled(dot(to_light, to_light), "d²") if k[2] else None

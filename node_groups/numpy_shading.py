@@ -31,7 +31,7 @@ class Light:
 def _single_light_graph(light: model.LightFeatures, material: model.MaterialFeatures,
                         scene: model.SceneFeatures) -> Expr:
     position = input_("position", VECTOR)
-    normal = input_("normal", VECTOR)
+    normal = normalize(input_("normal", VECTOR))  # GL normalizes (GL_NORMALIZE) too
     if scene.local_viewer:
         view = normalize(input_("eye", VECTOR) - position)
     else:
@@ -44,12 +44,15 @@ def shade(positions: np.ndarray, normals: np.ndarray, lights: Sequence[Light],
           material: model.MaterialFeatures, material_values: Mapping[str, object],
           scene: model.SceneFeatures, *, global_ambient=(0.2, 0.2, 0.2), eye=(0.0, 0.0, 0.0),
           view_axis=(0.0, 0.0, 1.0), dtype=np.float32, chunk: int = CHUNK) -> np.ndarray:
-    """Lit colours (N, 3) of points with unit normals, all lights at once.
+    """Lit colours (N, 3) of points, all lights at once (normals of any length; zero: unlit).
 
     ``scene.lights`` is ignored: ``lights`` says what to build. ``material_values`` maps
     material field names (``diffuse``, ...) to values."""
     positions = np.asarray(positions, dtype=dtype)
-    normals = np.asarray(normals, dtype=dtype)
+    normals = np.asarray(normals, dtype=np.float64)
+    # Divided by their largest component first, so |n|² can neither overflow nor vanish.
+    largest = np.abs(normals).max(axis=-1, keepdims=True)
+    normals = (normals / np.where(largest > 0, largest, 1)).astype(dtype)
     env_common: dict[str, np.ndarray] = {
         f"m_{k}": np.asarray(v, dtype=dtype) for k, v in material_values.items()}
     env_common.update(eye=np.asarray(eye, dtype=dtype),

@@ -24,10 +24,13 @@ from .expr import (
     labelled,
     less_than,
     max_,
+    min_,
     mul_add,
     normalize,
     pow_,
 )
+
+ATTENUATION_MAX = 1e18  # a documented finite limit where GL's att is singular (d → 0)
 
 
 def clamped_dot(a: Operand, b: Operand) -> Expr:
@@ -96,7 +99,10 @@ def attenuation(d: Expr | None, d2: Expr | None, k_c: Operand, k_l: Operand,
         denominator = denominator + k_l * d
     if d2 is not None:
         denominator = denominator + k_q * d2
-    return labelled(1.0 / labelled(denominator, "k_c+k_l·d+k_q·d²"), "att")
+    # Capped at ATTENUATION_MAX: next to a light with k_c = 0 the quotient overflows float32
+    # (and 0·inf is NaN); with colours ≤ 1e9 every product stays finite below the cap.
+    return labelled(min_(1.0 / labelled(denominator, "k_c+k_l·d+k_q·d²"), ATTENUATION_MAX),
+                    "att")
 
 
 def spot_cone(l: Expr, axis: Expr, cos_cutoff: Operand, exponent: Operand) -> Expr:

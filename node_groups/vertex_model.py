@@ -91,7 +91,36 @@ def _world_surface(tree: bpy.types.NodeTree, shading: Shading) -> dict[str, obje
     for i, node in enumerate((self_object, info, position, to_world, inverse, transpose,
                               normal_to_world)):
         node.location = (-1400.0 + 150.0 * (i % 4), 400.0 - 200.0 * (i // 4))
-    return {"position": to_world.outputs[0], "world_normal": normal_to_world.outputs[0]}
+    return {"position": to_world.outputs[0],
+            "world_normal": _divided_by_largest_component(tree, normal_to_world.outputs[0])}
+
+
+def _divided_by_largest_component(tree: bpy.types.NodeTree, vector) -> bpy.types.NodeSocket:
+    """v / max|v_i|: the same direction with its largest component ±1, so that NORMALIZE
+    neither overflows nor underflows |v|² (an object scaled by 1e-20 along one axis has
+    inverse-transpose normals of length 1e20)."""
+    absolute = tree.nodes.new("ShaderNodeVectorMath")
+    absolute.operation = "ABSOLUTE"
+    tree.links.new(vector, absolute.inputs[0])
+    separate = tree.nodes.new("ShaderNodeSeparateXYZ")
+    tree.links.new(absolute.outputs[0], separate.inputs[0])
+    largest = None
+    for axis in ("Y", "Z"):
+        node = tree.nodes.new("ShaderNodeMath")
+        node.operation = "MAXIMUM"
+        tree.links.new(largest or separate.outputs["X"], node.inputs[0])
+        tree.links.new(separate.outputs[axis], node.inputs[1])
+        largest = node.outputs[0]
+    inverse = tree.nodes.new("ShaderNodeMath")
+    inverse.operation, inverse.inputs[0].default_value = "DIVIDE", 1.0  # 1/0 = 0: stays zero
+    tree.links.new(largest, inverse.inputs[1])
+    scaled = tree.nodes.new("ShaderNodeVectorMath")
+    scaled.operation = "SCALE"
+    tree.links.new(vector, scaled.inputs[0])
+    tree.links.new(inverse.outputs[0], scaled.inputs["Scale"])
+    for i, node in enumerate((absolute, separate, inverse, scaled)):
+        node.location = (-1400.0 + 150.0 * i, -800.0)
+    return scaled.outputs[0]
 
 
 def _select_by_material(tree: bpy.types.NodeTree, colors: list, x: float):
@@ -128,7 +157,8 @@ def build_vertex_model(scene: bpy.types.Scene, scene_features: model.SceneFeatur
     else:
         view = input_("view_axis", VECTOR)
     outputs = [model.material_color(scene_features, material_features,
-                                    model.Surface(position=position, normal=n, view=view))
+                                    model.Surface(position=position, normal=n, view=view,
+                                                  divide_by_length=True))
                for _, n in sides]
     needed = inputs_of(outputs)
 
