@@ -5,6 +5,7 @@ every shading mode and revert, without an error or a non-finite pixel."""
 
 from __future__ import annotations
 
+import json
 import math
 
 import bmesh
@@ -97,7 +98,7 @@ def test_enable_registers_each_handler_once_across_cycles(gl):
         assert len(ours) == 1, (name, ours)
 
 
-def test_under_load_every_operator_finishes_cleanly(gl):
+def test_under_load_every_operator_finishes_cleanly(gl, tmp_path):
     scene = bpy.context.scene
     camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
     scene.collection.objects.link(camera)
@@ -135,5 +136,10 @@ def test_under_load_every_operator_finishes_cleanly(gl):
         assert np.isfinite(exact_render.render(scene).color).all()
     bpy.data.objects["L0"].location.x += 1.0
     bpy.context.view_layer.update()
+    assert bpy.ops.gl_lighting.compare(output_dir=str(tmp_path), size=32, samples="1",
+                                       reference_samples=2, shadings={"PHONG"},
+                                       specular_models={"BLINN"}) == {"FINISHED"}
+    report = json.loads((tmp_path / "report.json").read_text(encoding="utf-8"))
+    assert report["renders"] and all(r["nonfinite"] == 0 for r in report["renders"])
     assert bpy.ops.gl_lighting.revert() == {"FINISHED"}
     assert not any(g.name.startswith("GL ") for g in bpy.data.node_groups)
