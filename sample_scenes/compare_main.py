@@ -29,23 +29,16 @@ import contextlib
 import json
 import os
 import sys
-import time
 from pathlib import Path
 
-from . import DEFAULT, DESCRIPTIONS, SCENES
+from . import DEFAULT, SCENES, cli
+from .cli import Failure, progress
 
 DEFAULT_OUT = Path("out")
 SCENE_RESOLUTION = (960, 540)  # the scenes are framed for 16:9
 PROG = "compare_main"
-_t0 = time.perf_counter()
-
-
-class Failure(Exception):
-    """A step failed; the message says which and why."""
-
-
 def say(message: str) -> None:
-    print(f"[{time.perf_counter() - _t0:6.1f}s] {message}", file=sys.stderr, flush=True)
+    progress(message, sys.stderr)
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
@@ -96,13 +89,6 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     if args.size is not None and not 16 <= args.size <= 8192:
         parser.error("--size must be between 16 and 8192 pixels")
     return args
-
-
-def list_scenes() -> None:
-    width = max(map(len, DESCRIPTIONS))
-    for name, text in DESCRIPTIONS.items():
-        mark = "  (default)" if name == DEFAULT else ""
-        print(f"{name:<{width}}  {text}{mark}")
 
 
 @contextlib.contextmanager
@@ -201,18 +187,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = parse_args(argv)
-    if args.list:
-        list_scenes()
-        return 0
-    try:
-        return run(args)
-    except Failure as exc:
-        print(f"{PROG}: ERROR: {exc}", file=sys.stderr, flush=True)
-        return 1
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
-        return 130
+    return cli.main(PROG, parse_args, run, argv)
 
 
 if __name__ == "__main__":

@@ -32,24 +32,14 @@ import tempfile
 import time
 from pathlib import Path
 
-from . import DEFAULT, DESCRIPTIONS, SCENES
+from . import DEFAULT, SCENES, cli
+from .cli import Failure, progress
 
 DEFAULT_OUT = Path("out")
 DEFAULT_RESOLUTION = (960, 540)
 VIEW_TRANSFORMS = ("Standard", "Raw")
 SHADINGS = ("FLAT", "GOURAUD", "PHONG")
 PROG = "render_main"
-
-
-class Failure(Exception):
-    """A step failed; the message says which and why."""
-
-
-_t0 = time.perf_counter()
-
-
-def progress(message: str) -> None:
-    print(f"[{time.perf_counter() - _t0:6.1f}s] {message}", flush=True)
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
@@ -107,13 +97,6 @@ def check_writable(out: Path) -> None:
             pass
     except OSError as exc:
         raise Failure(f"--out {out}: not writable: {exc.strerror or exc}") from None
-
-
-def list_scenes() -> None:
-    width = max(map(len, DESCRIPTIONS))
-    for name, text in DESCRIPTIONS.items():
-        mark = "  (default)" if name == DEFAULT else ""
-        print(f"{name:<{width}}  {text}{mark}")
 
 
 # --- Blender ------------------------------------------------------------------------------
@@ -258,7 +241,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"exr       {exr}")
     print(f"png       {png}  (view transform {args.view_transform})")
     print(f"render    {seconds:.2f} s  (build {build_seconds:.2f} s, total "
-          f"{time.perf_counter() - _t0:.1f} s)")
+          f"{cli.elapsed():.1f} s)")
     materials = sorted({slot.material for o in scene.objects for slot in o.material_slots
                         if slot.material is not None}, key=lambda m: m.name)
     print("nodes per material:")
@@ -269,18 +252,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = parse_args(argv)
-    if args.list:
-        list_scenes()
-        return 0
-    try:
-        return run(args)
-    except Failure as exc:
-        print(f"{PROG}: ERROR: {exc}", file=sys.stderr, flush=True)
-        return 1
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
-        return 130
+    return cli.main(PROG, parse_args, run, argv)
 
 
 if __name__ == "__main__":
