@@ -101,14 +101,30 @@ def _component_first(value: np.ndarray, kind: str, rank: int) -> np.ndarray:
     return np.moveaxis(value, -1, 0).reshape((3, *padded))
 
 
+_plans: dict[tuple[int, ...], tuple[list[Expr], list[Expr], dict[str, str]]] = {}
+
+
+def _plan(outputs: list[Expr]) -> tuple[list[Expr], dict[str, str]]:
+    """The evaluation order and input kinds of a graph, worked out once per graph (chunked
+    evaluation calls this for the same graph many times). The cache holds the outputs, so
+    their ids stay theirs."""
+    key = tuple(id(e) for e in outputs)
+    if key not in _plans:
+        order = topological(outputs)
+        kinds = {a.name: a.kind for e in [*order, *outputs] for a in (*e.args, e)
+                 if a.op == "INPUT"}
+        _plans[key] = (list(outputs), order, kinds)
+    _, order, kinds = _plans[key]
+    return order, kinds
+
+
 def evaluate(outputs: list[Expr], env: Mapping[str, ArrayLike],
              dtype: DTypeLike = np.float32) -> list[np.ndarray]:
     """Values of ``outputs`` with the inputs named in ``env``."""
     values: dict[int, np.ndarray] = {}
     self_dots: dict[int, np.ndarray] = {}
     lengths: dict[int, np.ndarray] = {}
-    order = topological(outputs)
-    kinds = {a.name: a.kind for e in [*order, *outputs] for a in (*e.args, e) if a.op == "INPUT"}
+    order, kinds = _plan(outputs)
     arrays = {name: np.asarray(env[name], dtype=dtype) for name in kinds if name in env}
     # Batch axes of the widest input: every vector is laid out with this many.
     rank = max((a.ndim - (kinds[n] == VECTOR) for n, a in arrays.items()), default=0)

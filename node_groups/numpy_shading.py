@@ -28,10 +28,22 @@ class Light:
     values: Mapping[str, float | Sequence[float]]
 
 
+def _unit(normals: np.ndarray) -> np.ndarray:
+    """GL_NORMALIZE, once per point: divided by the largest component first, so |n|² can
+    neither overflow nor vanish; a zero normal stays zero (unlit, as in the node trees)."""
+    squared = np.einsum("ij,ij->i", normals, normals)
+    if np.all(np.abs(squared - 1) <= 1e-6):  # already unit, as a mesh's normals are
+        return normals
+    largest = np.abs(normals).max(axis=-1, keepdims=True)
+    scaled = normals / np.where(largest > 0, largest, 1)
+    length = np.sqrt(np.einsum("ij,ij->i", scaled, scaled))[:, None]
+    return scaled / np.where(length > 0, length, 1)
+
+
 def _single_light_graph(light: model.LightFeatures, material: model.MaterialFeatures,
                         scene: model.SceneFeatures) -> Expr:
     position = input_("position", VECTOR)
-    normal = normalize(input_("normal", VECTOR))  # GL normalizes (GL_NORMALIZE) too
+    normal = input_("normal", VECTOR)  # unit: shade() normalizes once for every light
     if scene.local_viewer:
         view = normalize(input_("eye", VECTOR) - position)
     else:
@@ -49,10 +61,7 @@ def shade(positions: np.ndarray, normals: np.ndarray, lights: Sequence[Light],
     ``scene.lights`` is ignored: ``lights`` says what to build. ``material_values`` maps
     material field names (``diffuse``, ...) to values."""
     positions = np.asarray(positions, dtype=dtype)
-    normals = np.asarray(normals, dtype=np.float64)
-    # Divided by their largest component first, so |n|² can neither overflow nor vanish.
-    largest = np.abs(normals).max(axis=-1, keepdims=True)
-    normals = (normals / np.where(largest > 0, largest, 1)).astype(dtype)
+    normals = _unit(np.asarray(normals, dtype=dtype).reshape(-1, 3))
     env_common: dict[str, np.ndarray] = {
         f"m_{k}": np.asarray(v, dtype=dtype) for k, v in material_values.items()}
     env_common.update(eye=np.asarray(eye, dtype=dtype),
