@@ -7,6 +7,7 @@ Constants become socket values, not Value nodes; every sub-expression becomes on
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -71,9 +72,38 @@ def _new_node(tree: bpy.types.NodeTree, e: Expr) -> tuple[bpy.types.Node, list, 
     return node, operands, out
 
 
+def _fusions(order: list[Expr], outputs: list[Expr]) -> dict[int, int]:
+    """Vector sums a + x·y whose product is used nowhere else: one Vector Math MULTIPLY_ADD
+    node instead of two (a float factor links into a vector socket as (s, s, s)). Maps the
+    sum to the product it absorbs."""
+    uses = Counter(id(a) for e in order for a in e.args)
+    uses.update(id(e) for e in outputs)
+    fused: dict[int, int] = {}
+    for e in order:
+        if e.op != "ADD" or e.kind != VECTOR:
+            continue
+        for product in (e.args[1], e.args[0]):
+            if product.op in ("SCALE", "MULTIPLY") and product.kind == VECTOR \
+                    and uses[id(product)] == 1 and id(product) not in fused.values():
+                fused[id(e)] = id(product)
+                break
+    return fused
+
+
+def _new_multiply_add(tree: bpy.types.NodeTree, e: Expr, product_id: int):
+    product = next(a for a in e.args if id(a) == product_id)
+    other = e.args[0] if e.args[1] is product else e.args[1]
+    node = tree.nodes.new("ShaderNodeVectorMath")
+    node.operation = "MULTIPLY_ADD"
+    if product.label and not e.label:
+        node.label = product.label
+    return node, list(node.inputs)[:3], node.outputs[0], (*product.args, other)
+
+
 def emit(tree: bpy.types.NodeTree, outputs: list[Expr], bind: Mapping[str, object],
          origin: tuple[float, float] = (0.0, 0.0)) -> Emitted:
-    """Create one node per operation reachable from ``outputs``.
+    """Create one node per operation reachable from ``outputs`` (a vector sum and the
+    product only it uses share one MULTIPLY_ADD node).
 
     ``bind`` maps input names to sockets (or constant values). Returns, for each output,
     the socket that carries it, or its constant value when it folded to one."""
@@ -92,11 +122,19 @@ def emit(tree: bpy.types.NodeTree, outputs: list[Expr], bind: Mapping[str, objec
                 raise KeyError(f"nothing bound to input {e.name!r}") from None
         return made[id(e)]
 
-    for e in topological(outputs):
-        node, operands, out = _new_node(tree, e)
-        for arg, socket in zip(e.args, operands, strict=False):
+    order = topological(outputs)
+    fused = _fusions(order, outputs)
+    for e in order:
+        if id(e) in fused.values():
+            continue  # emitted inside the MULTIPLY_ADD of the sum that uses it
+        if id(e) in fused:
+            node, operands, out, args = _new_multiply_add(tree, e, fused[id(e)])
+        else:
+            node, operands, out = _new_node(tree, e)
+            args = e.args
+        for arg, socket in zip(args, operands, strict=False):
             connect(tree, source(arg), socket)
-        d = 1 + max((depth.get(id(a), 0) for a in e.args), default=0)
+        d = 1 + max((depth.get(id(a), 0) for a in args), default=0)
         depth[id(e)] = d
         row = rows.get(d, 0)
         rows[d] = row + 1
