@@ -211,12 +211,6 @@ def _vertex_sums(positions: npt.ArrayLike, polygons: Polygons, method: Method
     return sums, np.bincount(polygons.corner_verts, weights, minlength=p.shape[0])
 
 
-def vertex_normal_sums(positions: npt.ArrayLike, polygons: Polygons,
-                       method: Method = "ANGLE") -> FloatArray:
-    """The unnormalised weighted sums (V, 3) of unit face normals around each vertex."""
-    return _vertex_sums(positions, polygons, method)[0]
-
-
 def vertex_normals(positions: npt.ArrayLike, polygons: Polygons, method: Method = "ANGLE",
                    fallback: npt.ArrayLike = ZERO) -> FloatArray:
     """Unit vertex normals (V, 3) by ``method`` (see the module docstring); ``fallback``

@@ -349,11 +349,6 @@ def topological(outputs: list[Expr]) -> list[Expr]:
     return order
 
 
-def operation_count(outputs: list[Expr]) -> int:
-    """How many Math / Vector Math / Mix nodes a backend emits for these outputs."""
-    return len(topological(outputs))
-
-
 def inputs_of(outputs: list[Expr]) -> set[str]:
     """Names of the inputs the outputs depend on (what a backend must bind)."""
     names: set[str] = set()
