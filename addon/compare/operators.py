@@ -35,6 +35,30 @@ _VIEW_ITEMS = [("RAW", "Raw", "The values as bytes, as a GL 1.x framebuffer show
                ("STANDARD", "Standard", "sRGB display encoding")]
 
 
+def settings_properties(min_size: int = 1) -> dict:
+    """The compare settings that both the operator and the Scene panel's choices hold, defined
+    once (the panel asks for a larger smallest size)."""
+    return {
+        "output_dir": bpy.props.StringProperty(
+            name="Output Folder", subtype="DIR_PATH", default="",
+            description="Folder for the EXRs, PNGs and report (created if missing); empty: "
+                        "'gl_compare' next to the file, or in the temporary folder"),
+        "samples": bpy.props.StringProperty(
+            name="Sample Ladder", default=" ".join(map(str, plan.DEFAULT_SAMPLES)),
+            description="Cycles sample counts to measure noise at, e.g. '1 4 16 64 256'"),
+        "reference_samples": bpy.props.IntProperty(
+            name="Reference Samples", default=plan.DEFAULT_REFERENCE, min=1, soft_max=16384,
+            description="Samples of the converged Cycles reference every error is measured "
+                        "against"),
+        "size": bpy.props.IntProperty(
+            name="Size", default=plan.DEFAULT_SIZE, min=min_size, max=plan.MAX_SIZE,
+            description="Longer side of the renders in pixels when Resolution is (0, 0)"),
+        "materials": bpy.props.EnumProperty(
+            name="Physically Based", items=_MATERIAL_ITEMS, default="DERIVED",
+            description="What the physically based renders use"),
+    }
+
+
 def default_output_dir() -> str:
     """Next to the saved file, or in the system's temporary folder for an unsaved one."""
     if bpy.data.filepath:
@@ -51,17 +75,6 @@ class GL_LIGHTING_OT_compare(bpy.types.Operator):
     bl_label = "Compare with Cycles"
     bl_options = {"REGISTER"}
 
-    output_dir: bpy.props.StringProperty(
-        name="Output Folder", subtype="DIR_PATH", default="",
-        description="Folder for the EXRs, PNGs and report (created if missing); empty: "
-                    "'gl_compare' next to the file, or in the temporary folder")
-    samples: bpy.props.StringProperty(
-        name="Sample Ladder", default=" ".join(map(str, plan.DEFAULT_SAMPLES)),
-        description="Cycles sample counts to measure noise at, e.g. '1 4 16 64 256'")
-    reference_samples: bpy.props.IntProperty(
-        name="Reference Samples", default=plan.DEFAULT_REFERENCE, min=1, soft_max=16384,
-        description="Samples of the converged Cycles reference every error is measured "
-                    "against")
     engines: bpy.props.EnumProperty(
         name="Engines", items=_ENGINE_ITEMS, options={"ENUM_FLAG"}, default={"CYCLES"},
         description="Engines to render with (Cycles is needed for the reference)")
@@ -74,12 +87,6 @@ class GL_LIGHTING_OT_compare(bpy.types.Operator):
     resolution: bpy.props.IntVectorProperty(
         name="Resolution", size=2, default=(0, 0), min=0, max=plan.MAX_SIZE,
         description="Render size in pixels; (0, 0): the scene's shape scaled to Size")
-    size: bpy.props.IntProperty(
-        name="Size", default=plan.DEFAULT_SIZE, min=1, max=plan.MAX_SIZE,
-        description="Longer side of the renders in pixels when Resolution is (0, 0)")
-    materials: bpy.props.EnumProperty(
-        name="Physically Based", items=_MATERIAL_ITEMS, default="DERIVED",
-        description="What the physically based renders use")
     max_bounces: bpy.props.IntProperty(
         name="Max Bounces", default=-1, min=-1, soft_max=32,
         description="Cycles light bounces of the physically based renders (0: direct light "
@@ -338,5 +345,7 @@ class GL_LIGHTING_OT_materials_from_principled(bpy.types.Operator):
         self.report({"INFO"}, text)
         return {"FINISHED"}
 
+
+GL_LIGHTING_OT_compare.__annotations__.update(settings_properties())
 
 classes = (GL_LIGHTING_OT_compare, GL_LIGHTING_OT_materials_from_principled)

@@ -9,30 +9,17 @@ from __future__ import annotations
 
 import bpy
 
-from . import plan, state
-from .operators import _MATERIAL_ITEMS, default_output_dir
+from . import state
+from .operators import default_output_dir, settings_properties
 
 
 class GL_PG_compare_settings(bpy.types.PropertyGroup):
-    output_dir: bpy.props.StringProperty(
-        name="Output", subtype="DIR_PATH", default="",
-        description="Folder for the renders and the report; empty: 'gl_compare' next to the "
-                    "file, or in the temporary folder")
-    samples: bpy.props.StringProperty(
-        name="Samples", default=" ".join(map(str, plan.DEFAULT_SAMPLES)),
-        description="Cycles sample ladder, e.g. '1 4 16 64 256'")
-    reference_samples: bpy.props.IntProperty(
-        name="Reference", default=plan.DEFAULT_REFERENCE, min=1, soft_max=16384,
-        description="Samples of the converged Cycles reference")
-    size: bpy.props.IntProperty(
-        name="Size", default=plan.DEFAULT_SIZE, min=16, max=plan.MAX_SIZE,
-        description="Longer side of the renders in pixels")
-    materials: bpy.props.EnumProperty(
-        name="Physically Based", items=_MATERIAL_ITEMS, default="DERIVED",
-        description="What the physically based renders use")
     use_eevee: bpy.props.BoolProperty(
         name="EEVEE", default=False,
         description="Also render with EEVEE (needs a GPU; slow the first time)")
+
+
+GL_PG_compare_settings.__annotations__.update(settings_properties(min_size=16))
 
 
 def _settings(context) -> GL_PG_compare_settings:
