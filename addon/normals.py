@@ -35,6 +35,7 @@ import bpy
 import numpy as np
 
 from . import normals_math
+from .reporting import send_notes
 
 ANALYTIC_ATTRIBUTE = "gl_analytic_normal"
 BACKUP_KEY = "gl_normals_backup"
@@ -434,13 +435,6 @@ class _ObjectMode:
             bpy.ops.object.mode_set(mode="EDIT")
 
 
-def _send(operator: bpy.types.Operator, report: Report) -> None:
-    for message in report.skipped:
-        operator.report({"WARNING"}, f"Skipped: {message}")
-    for message in report.warnings:
-        operator.report({"WARNING"}, message)
-
-
 def _mesh_list(names: list[str]) -> str:
     shown = ", ".join(f"'{name}'" for name in names[:5])
     return shown + (f" and {len(names) - 5} more" if len(names) > 5 else "")
@@ -468,7 +462,7 @@ class GL_LIGHTING_OT_set_normals(bpy.types.Operator):
         objects = _context_objects(context)
         with _ObjectMode(context):
             report = set_normals(objects, self.method, self.angle)
-        _send(self, report)
+        send_notes(self, report)
         if not report.changed:
             if report.skipped:
                 self.report({"ERROR"}, "GL Lighting: no normals changed: "
@@ -503,7 +497,7 @@ class GL_LIGHTING_OT_restore_normals(bpy.types.Operator):
             objects = _context_objects(context)
         with _ObjectMode(context):
             report = restore_normals(objects)
-        _send(self, report)
+        send_notes(self, report)
         if not report.changed:
             self.report({"INFO"}, "GL Lighting: no normals to restore")
             return {"CANCELLED"}

@@ -5,13 +5,11 @@ from __future__ import annotations
 import bpy
 
 from . import look, sync
+from .reporting import send_notes
 
 
 def _report(operator: bpy.types.Operator, report: look.Report, verb: str) -> None:
-    for message in report.skipped:
-        operator.report({"WARNING"}, f"Skipped: {message}")
-    for message in report.warnings:
-        operator.report({"WARNING"}, message)
+    send_notes(operator, report)
     operator.report({"INFO"}, report.summary(verb))
 
 

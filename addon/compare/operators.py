@@ -14,6 +14,7 @@ from pathlib import Path
 
 import bpy
 
+from ..reporting import send_notes
 from . import from_principled, interrupt, pbr, plan, state
 from .plan import CompareError, Options
 from .session import Session
@@ -330,10 +331,7 @@ class GL_LIGHTING_OT_materials_from_principled(bpy.types.Operator):
             return {"CANCELLED"}
         outcome = from_principled.set_from_principled(materials)
         lights = from_principled.physical_lights(scene) if self.physical_lights else 0
-        for message in outcome.skipped:
-            self.report({"WARNING"}, f"Skipped: {message}")
-        for message in outcome.warnings:
-            self.report({"WARNING"}, message)
+        send_notes(self, outcome)
         if not outcome.materials:
             self.report({"ERROR"}, "No material has a Principled BSDF to take GL values "
                                    "from")
