@@ -41,7 +41,7 @@ def _animated(id_: bpy.types.ID | None) -> bool:
     return False
 
 
-def _world_sphere(objects: Iterable[bpy.types.Object]) -> tuple[Vector, float] | None:
+def world_sphere(objects: Iterable[bpy.types.Object]) -> tuple[Vector, float] | None:
     """A sphere around the world-space bounding boxes of the objects."""
     corners = [obj.matrix_world @ Vector(corner) for obj in objects for corner in obj.bound_box]
     if not corners:
@@ -51,7 +51,8 @@ def _world_sphere(objects: Iterable[bpy.types.Object]) -> tuple[Vector, float] |
     return (low + high) / 2, (high - low).length / 2
 
 
-def _light_colors(source: LightSource) -> tuple[tuple[float, ...], ...]:
+def light_colors(source: LightSource) -> tuple[tuple[float, ...], ...]:
+    """The light's GL ambient, diffuse and specular colours (derived ones when Physical)."""
     light = source.object.data
     if source.mode == "PHYSICAL":
         scale = math.pi if light.type == "SUN" else FOUR_PI_SQUARED
@@ -62,17 +63,21 @@ def _light_colors(source: LightSource) -> tuple[tuple[float, ...], ...]:
                  for n in ("ambient", "diffuse", "specular"))
 
 
+def attenuation_coefficients(source: LightSource) -> tuple[float, float, float]:
+    """(k_c, k_l, k_q) of a local light: the inverse-square law (0, 0, 1) when Physical."""
+    if source.mode == "PHYSICAL":
+        return (0.0, 0.0, 1.0)
+    light = source.object.data
+    return tuple(storage.get_value(light, _LIGHT[n]) for n in (  # type: ignore[return-value]
+        "constant_attenuation", "linear_attenuation", "quadratic_attenuation"))
+
+
 def _attenuation_max(source: LightSource, distance: float) -> float:
     """1 / (k_c + k_l d + k_q d²) at the nearest distance; 0 where GL's denominator is 0
     everywhere (Blender's DIVIDE by 0), infinity where it only vanishes at the light."""
-    light = source.object.data
-    if light.type == "SUN":
+    if source.object.data.type == "SUN":
         return 1.0
-    if source.mode == "PHYSICAL":
-        k = (0.0, 0.0, 1.0)
-    else:
-        k = tuple(storage.get_value(light, _LIGHT[n]) for n in (
-            "constant_attenuation", "linear_attenuation", "quadratic_attenuation"))
+    k = attenuation_coefficients(source)
     if not any(k):
         return 0.0
     denominator = k[0] + k[1] * distance + k[2] * distance * distance
@@ -114,8 +119,7 @@ def contribution_bound(source: LightSource, material: bpy.types.Material, center
         return 0.0
     material_colors = [storage.get_value(material, _MATERIAL[n])
                        for n in ("ambient", "diffuse", "specular")]
-    light_colors = _light_colors(source)
-    reflected = max(sum(m[c] * lc[c] for m, lc in zip(material_colors, light_colors,
+    reflected = max(sum(m[c] * lc[c] for m, lc in zip(material_colors, light_colors(source),
                                                       strict=True)) for c in range(3))
     return att * spot * reflected
 
@@ -125,7 +129,7 @@ def culled(sources: list[LightSource], material: bpy.types.Material,
     """Indices of the lights to leave out of ``material``'s tree."""
     if not objects or _animated(material) or any(_animated(o) for o in objects):
         return frozenset()
-    sphere = _world_sphere(objects)
+    sphere = world_sphere(objects)
     if sphere is None:
         return frozenset()
     bounds = []

@@ -131,9 +131,30 @@ def material_input(name: str, prefix: str = "m") -> Expr:
     return input_(f"{prefix}_{name}", MATERIAL_FIELDS[name])
 
 
-def light_term(index: int, light: LightFeatures, material: MaterialFeatures,
-               scene: SceneFeatures, surface: Surface, prefix: str = "m") -> Expr:
-    """att_i * spot_i * [ambient + diffuse + specular] of light i (§2.12.1)."""
+@dataclass(frozen=True)
+class LightParts:
+    """The factors of light i's term (§2.12.1): the three reflected colours before
+    att_i·spot_i scales them, and the quantities they are made of. A part the features rule
+    out is the constant 0 (att and spot: 1), so sums of parts prune like the whole term."""
+
+    n_dot_l: Expr  # n . l, unclamped
+    cosine: Expr  # n ⊙ h (Blinn) or r ⊙ v (Phong)
+    distance: Expr | None  # |VP| (local lights only)
+    ambient: Expr  # a_cm * a_cli
+    diffuse: Expr  # (n ⊙ l) d_cm * d_cli
+    specular: Expr  # f_i (cosine)^s_rm s_cm * s_cli
+    attenuation: Expr
+    spot: Expr
+
+    @property
+    def factor(self) -> Expr:
+        """att_i * spot_i."""
+        return labelled(self.attenuation * self.spot, "att·spot")
+
+
+def light_parts(index: int, light: LightFeatures, material: MaterialFeatures,
+                scene: SceneFeatures, surface: Surface, prefix: str = "m") -> LightParts:
+    """Every factor of light i's term (§2.12.1), as expressions of the model's inputs."""
     def get(name: str) -> Expr:
         return light_input(index, name)
 
@@ -142,7 +163,7 @@ def light_term(index: int, light: LightFeatures, material: MaterialFeatures,
 
     n = surface.normal
     if light.type == "SUN":
-        l, d, d2 = get("axis"), None, None
+        l, distance, d, d2 = get("axis"), None, None, None
     else:
         to_light = labelled(get("position") - surface.position, "VP")
         if surface.divide_by_length:
@@ -150,34 +171,44 @@ def light_term(index: int, light: LightFeatures, material: MaterialFeatures,
         else:
             l = labelled(normalize(to_light), "l")
         k = light.attenuation or (False, False, False)
-        d = labelled(length(to_light), "d") if k[1] else None
+        distance = length(to_light)
+        d = labelled(distance, "d") if k[1] else None
         d2 = labelled(dot(to_light, to_light), "d²") if k[2] else None
     n_dot_l = labelled(dot(n, l), "n·l")
+    if scene.specular_model == "BLINN":
+        cosine = terms.blinn_cosine(n, l, surface.view)
+    else:
+        cosine = terms.phong_cosine(n, l, surface.view, n_dot_l)
 
-    bracket = const((0.0, 0.0, 0.0))
+    zero = const((0.0, 0.0, 0.0))
+    ambient = diffuse = specular = zero
     if light.ambient and material.ambient:
-        bracket = bracket + terms.ambient(mat("ambient"), get("ambient"))
+        ambient = terms.ambient(mat("ambient"), get("ambient"))
     if light.diffuse and material.diffuse:
-        bracket = bracket + terms.diffuse(n_dot_l, mat("diffuse"), get("diffuse"))
+        diffuse = terms.diffuse(n_dot_l, mat("diffuse"), get("diffuse"))
     if light.specular and material.specular:
-        if scene.specular_model == "BLINN":
-            cosine = terms.blinn_cosine(n, l, surface.view)
-        else:
-            cosine = terms.phong_cosine(n, l, surface.view, n_dot_l)
         shininess = mat("shininess") if material.shininess else 0.0
-        bracket = bracket + terms.specular(cosine, n_dot_l, mat("specular"), get("specular"),
-                                           shininess)
+        specular = terms.specular(cosine, n_dot_l, mat("specular"), get("specular"),
+                                  shininess)
 
-    factor = const(1.0)
+    attenuation = spot = const(1.0)
     if light.attenuation is not None:
         k_c, k_l, k_q = (get(name) if on else 0.0 for name, on in zip(
             ("constant_attenuation", "linear_attenuation", "quadratic_attenuation"),
             light.attenuation, strict=True))
-        factor = factor * terms.attenuation(d, d2, k_c, k_l, k_q)
+        attenuation = terms.attenuation(d, d2, k_c, k_l, k_q)
     if light.cone:
         exponent = get("spot_exponent") if light.spot_exponent else 0.0
-        factor = factor * terms.spot_cone(l, get("axis"), get("cos_cutoff"), exponent)
-    return labelled(bracket * labelled(factor, "att·spot"), f"light {index}")
+        spot = terms.spot_cone(l, get("axis"), get("cos_cutoff"), exponent)
+    return LightParts(n_dot_l, cosine, distance, ambient, diffuse, specular, attenuation, spot)
+
+
+def light_term(index: int, light: LightFeatures, material: MaterialFeatures,
+               scene: SceneFeatures, surface: Surface, prefix: str = "m") -> Expr:
+    """att_i * spot_i * [ambient + diffuse + specular] of light i (§2.12.1)."""
+    parts = light_parts(index, light, material, scene, surface, prefix)
+    bracket = parts.ambient + parts.diffuse + parts.specular
+    return labelled(bracket * parts.factor, f"light {index}")
 
 
 def material_color(scene: SceneFeatures, material: MaterialFeatures,
@@ -195,3 +226,31 @@ def material_color(scene: SceneFeatures, material: MaterialFeatures,
     for i, light in enumerate(scene.lights):
         color = color + light_term(i, light, material, scene, surface, prefix)
     return labelled(clamp01(color), "clamp") if scene.clamp else color
+
+
+@dataclass(frozen=True)
+class TermSums:
+    """The lit colour split by term (unclamped); their sum is the unclamped colour."""
+
+    emission: Expr  # e_cm
+    ambient: Expr  # a_cm * a_cs + sum_i att_i spot_i a_cm * a_cli
+    diffuse: Expr  # sum_i att_i spot_i (n ⊙ l) d_cm * d_cli
+    specular: Expr  # sum_i att_i spot_i f_i (cosine)^s_rm s_cm * s_cli
+
+
+def term_sums(scene: SceneFeatures, material: MaterialFeatures,
+              surface: Surface | None = None, prefix: str = "m") -> TermSums:
+    """:func:`material_color` term by term, from the same light parts (§2.12.1)."""
+    surface = surface or Surface()
+    zero = const((0.0, 0.0, 0.0))
+    emission = material_input("emission", prefix) if material.emission else zero
+    ambient = diffuse = specular = zero
+    if material.ambient and scene.global_ambient:
+        ambient = labelled(
+            material_input("ambient", prefix) * input_("global_ambient", VECTOR), "a_m·a_global")
+    for i, light in enumerate(scene.lights):
+        parts = light_parts(i, light, material, scene, surface, prefix)
+        ambient = ambient + parts.ambient * parts.factor
+        diffuse = diffuse + parts.diffuse * parts.factor
+        specular = specular + parts.specular * parts.factor
+    return TermSums(emission, ambient, diffuse, specular)

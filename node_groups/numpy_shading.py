@@ -40,16 +40,42 @@ def _unit(normals: np.ndarray) -> np.ndarray:
     return scaled / np.where(length > 0, length, 1)
 
 
-def _single_light_graph(light: model.LightFeatures, material: model.MaterialFeatures,
-                        scene: model.SceneFeatures) -> Expr:
+def _surface(scene: model.SceneFeatures) -> model.Surface:
     position = input_("position", VECTOR)
     normal = input_("normal", VECTOR)  # unit: shade() normalizes once for every light
     if scene.local_viewer:
         view = normalize(input_("eye", VECTOR) - position)
     else:
         view = input_("view_axis", VECTOR)
-    surface = model.Surface(position=position, normal=normal, view=view)
-    return model.light_term(0, light, material, scene, surface)
+    return model.Surface(position=position, normal=normal, view=view)
+
+
+def _single_light_graph(light: model.LightFeatures, material: model.MaterialFeatures,
+                        scene: model.SceneFeatures) -> Expr:
+    return model.light_term(0, light, material, scene, _surface(scene))
+
+
+PART_NAMES = ("n_dot_l", "cosine", "distance", "attenuation", "spot", "ambient", "diffuse",
+              "specular")
+
+
+def light_parts(positions: np.ndarray, normals: np.ndarray, light: Light,
+                material: model.MaterialFeatures, material_values: Mapping[str, object],
+                scene: model.SceneFeatures, *, eye=(0.0, 0.0, 0.0), view_axis=(0.0, 0.0, 1.0),
+                dtype=np.float32) -> dict[str, np.ndarray]:
+    """The factors of one light's term (:class:`model.LightParts`, by :data:`PART_NAMES`)
+    at points (N, 3), evaluated as :func:`shade` evaluates the whole term; ``distance`` is
+    absent for a directional light."""
+    parts = model.light_parts(0, light.features, material, scene, _surface(scene))
+    names = [n for n in PART_NAMES if getattr(parts, n) is not None]
+    env: dict[str, object] = {f"m_{k}": v for k, v in material_values.items()}
+    env |= {f"L0_{k}": v for k, v in light.values.items()}
+    env |= dict(position=positions, normal=_unit(np.asarray(normals, dtype=dtype).reshape(-1, 3)),
+                eye=eye, view_axis=view_axis)
+    count = len(positions)
+    values = evaluate([getattr(parts, n) for n in names], env, dtype)
+    return {n: np.broadcast_to(v, (count, 3) if getattr(parts, n).kind == VECTOR else (count,))
+            for n, v in zip(names, values, strict=True)}
 
 
 def shade(positions: np.ndarray, normals: np.ndarray, lights: Sequence[Light],

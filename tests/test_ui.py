@@ -40,6 +40,7 @@ class Record:
         self.operators: list[SimpleNamespace] = []
         self.labels: list[SimpleNamespace] = []
         self.menus: list[str] = []
+        self.swatches: list[tuple[float, ...]] = []
 
 
 def _check_call(function: str, kwargs: dict) -> None:
@@ -155,6 +156,10 @@ class FakeLayout:
     def separator(self, **kwargs) -> None:
         _check_call("separator", kwargs)
 
+    def template_node_socket(self, **kwargs) -> None:
+        _check_call("template_node_socket", kwargs)
+        self._record.swatches.append(tuple(kwargs.get("color", ())))
+
 
 # --------------------------------------------------------------------------- scene and drawing
 
@@ -262,12 +267,12 @@ def _keys(ids) -> dict[str, set[str]]:
 # --------------------------------------------------------------------------- panels
 
 
-def test_addon_registers_three_panels(gl):
-    contexts = {cls.bl_context for cls in panel_classes()}
-    assert contexts == {"scene", "data", "material"}
-    for cls in panel_classes():
+def test_addon_registers_three_properties_panels(gl):
+    properties = [cls for cls in panel_classes() if cls.bl_space_type == "PROPERTIES"]
+    assert {cls.bl_context for cls in properties} == {"scene", "data", "material"}
+    for cls in properties:
         assert cls.bl_label == "GL Lighting"
-        assert (cls.bl_space_type, cls.bl_region_type) == ("PROPERTIES", "WINDOW")
+        assert cls.bl_region_type == "WINDOW"
 
 
 @pytest.mark.parametrize("applied", [False, True], ids=["before_apply", "after_apply"])
