@@ -27,6 +27,8 @@ DESCRIPTIONS: dict[str, str] = {
     "analytic": "a sphere and a torus from their equations, lit with their analytic normals "
                 "beside the same meshes with averaged normals",
     "lambert_spheres": "three Lambert spheres under one Physical spot: GL equals Cycles exactly",
+    "terms": "the terms side by side: emission, ambient, diffuse, specular and their sum, for "
+             "Blinn (top) and Phong (bottom)",
 }
 DEFAULT = "materials_grid"
 
