@@ -24,7 +24,7 @@ from ..node_groups.vertex_model import (
     build_object_group,
     build_vertex_model,
 )
-from . import culling, material_tree, scene_reader, storage, vertex_shading
+from . import culling, material_tree, passes, scene_reader, storage, vertex_shading
 
 
 class LookError(Exception):
@@ -152,6 +152,7 @@ def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
         raise
     interface.finish_rebuilds()
     remove_unused_groups()
+    passes.update(scene, applied=True)
 
 
 def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
@@ -160,6 +161,9 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
     report.warnings += reading.warnings
     _ensure_values(scene, reading)
     shading = scene.gl_lighting.shading
+    term_passes = scene.gl_lighting.term_passes
+    if term_passes and shading != "PHONG":
+        report.warnings.append("Term passes are written under Phong shading only")
     cache: dict[str, bpy.types.NodeTree] = {}
     planned = plan(scene, reading, materials, objects)
     features = {name: material_features for name, (material_features, _) in planned.items()}
@@ -172,7 +176,8 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
                 kept = [s for i, s in enumerate(reading.sources) if i not in dropped]
                 lit = replace(reading.features,
                                           lights=tuple(s.features for s in kept))
-                models[key] = build_model_group(scene, lit, material_features, kept, cache)
+                models[key] = build_model_group(scene, lit, material_features, kept, cache,
+                                                term_passes)
             material_tree.apply(material, models[key])
         for obj in objects:
             vertex_shading.remove_modifier(obj)
@@ -261,6 +266,7 @@ def revert(scene: bpy.types.Scene) -> Report:
             continue
         report.materials.append(material.name)
     scene.gl_lighting.is_applied = False
+    passes.update(scene, applied=False)
     remove_unused_groups()
     _remove_created_values(scene)
     return report

@@ -13,7 +13,7 @@ import bpy
 
 from ..node_groups.drivers import Var, drive, prop_path
 from ..node_groups.parameters import MATERIAL_PARAMETERS
-from ..node_groups.shader_model import COLOR, evaluated_node_count
+from ..node_groups.shader_model import COLOR, TERM_PASSES, evaluated_node_count
 from . import storage
 
 TAG = "gl_lighting"  # custom property on the nodes this add-on owns
@@ -21,6 +21,9 @@ BACKUP = "gl_lighting_backup"
 ROLE_GROUP, ROLE_EMISSION, ROLE_OUTPUT = "model", "emission", "output"
 NODE_NAMES = {ROLE_GROUP: "GL Lighting", ROLE_EMISSION: "GL Lighting Emission",
               ROLE_OUTPUT: "GL Lighting Output"}
+# AOV Output nodes of the term passes, one per pass: role "aov <field>".
+AOV_ROLES = {f"aov {field}": name for field, name in TERM_PASSES.items()}
+NODE_NAMES |= {role: f"{name} AOV" for role, name in AOV_ROLES.items()}
 NODE_COLOR = (0.55, 0.35, 0.15)
 _PARAMS = {p.name.capitalize(): p for p in MATERIAL_PARAMETERS}
 
@@ -117,6 +120,7 @@ def apply(material: bpy.types.Material, model_group: bpy.types.NodeTree) -> None
     tree.links.new(group.outputs[COLOR], emission.inputs["Color"])
     emission.inputs["Strength"].default_value = 1.0
     tree.links.new(emission.outputs[0], output.inputs["Surface"])
+    _update_aov_outputs(tree, nodes, group)
     for other in tree.nodes:
         if other.bl_idname == "ShaderNodeOutputMaterial" and other is not output:
             other.target = "ALL"
@@ -125,6 +129,22 @@ def apply(material: bpy.types.Material, model_group: bpy.types.NodeTree) -> None
     # Cycles would build a light tree over every emissive triangle of the look, which no
     # ray ever samples (the look has no BSDF): same image, about 150 ms less per render.
     material.cycles.emission_sampling = "NONE"
+
+
+def _update_aov_outputs(tree: bpy.types.NodeTree, nodes: dict[str, bpy.types.Node],
+                        group: bpy.types.Node) -> None:
+    """An AOV Output per term pass the model group provides (``term_passes``), none else."""
+    for index, (role, aov_name) in enumerate(AOV_ROLES.items()):
+        node = nodes.get(role)
+        if aov_name not in group.outputs:
+            if node is not None:
+                tree.nodes.remove(node)
+            continue
+        if node is None:
+            node = _new_owned(tree, role, "ShaderNodeOutputAOV")
+            node.location = (group.location.x + 250.0, group.location.y - 150.0 * (index + 1))
+        node.aov_name = aov_name
+        tree.links.new(group.outputs[aov_name], node.inputs["Color"])
 
 
 def revert(material: bpy.types.Material) -> None:

@@ -97,6 +97,7 @@ class SCENE_PT_gl_lighting(PropertiesPanel, bpy.types.Panel):
         col.prop(settings, "specular_model", expand=True)
         col.prop(settings, "shading", expand=True)
         col.prop(settings, "clamp")
+        col.prop(settings, "term_passes")
         col.prop(settings, "prune")
         sub = col.row()
         sub.active = settings.prune

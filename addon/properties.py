@@ -99,6 +99,11 @@ SceneSettings = _with_proxies("GL_PG_scene", SCENE_PARAMETERS, {
         description="Leave a light out of a material where it can add less than this to any "
                     "colour channel of the objects using it (0: exact; lights that add "
                     "exactly nothing, such as a spot missing them, always go)"),
+    "term_passes": bpy.props.BoolProperty(
+        name="Term Passes", default=False, update=_rebuild,
+        description="Write each term, unclamped, to its own colour AOV on every view layer "
+                    "(GL Emission, GL Ambient, GL Diffuse, GL Specular) for compositing; "
+                    "Phong shading only"),
     "is_applied": bpy.props.BoolProperty(
         name="Applied", default=False, options={"HIDDEN"},
         description="The GL look is applied to this scene"),

@@ -27,6 +27,7 @@ def signature(scene: bpy.types.Scene) -> object:
     planned = look.plan(scene, reading, materials, objects)
     return (reading.features, tuple((s.object.name, s.mode) for s in reading.sources),
             scene.camera.name if scene.camera else None, scene.gl_lighting.shading,
+            scene.gl_lighting.term_passes,
             tuple(sorted(planned.items())))
 
 

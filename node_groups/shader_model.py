@@ -16,6 +16,10 @@ from .sources import SHADER_TREE, LightSource, bind_sources
 
 MODEL_PREFIX = "GL Model · "
 COLOR = "Color"
+# The term passes (``Scene.gl_lighting.term_passes``): model group outputs and the AOVs they
+# are written to, by model.TermSums field.
+TERM_PASSES = {"emission": "GL Emission", "ambient": "GL Ambient", "diffuse": "GL Diffuse",
+               "specular": "GL Specular"}
 FEATURES_KEY = "gl_lighting_features"  # custom property: the features a model group encodes
 
 
@@ -30,10 +34,12 @@ def _material_sockets(names: set[str]) -> list[SocketSpec]:
 
 def model_group_name(scene: bpy.types.Scene, scene_features: model.SceneFeatures,
                      material_features: model.MaterialFeatures,
-                     sources: list[LightSource]) -> str:
+                     sources: list[LightSource], term_passes: bool = False) -> str:
     """A stable name: the same scene, lights and features give the same group."""
     identity = repr((scene.name_full, scene_features, material_features,
                      [s.object.name_full for s in sources], [s.mode for s in sources]))
+    if term_passes:
+        identity += " term passes"
     digest = hashlib.sha1(identity.encode()).hexdigest()[:6]
     terms_present = "".join(letter for letter, on in (
         ("E", material_features.emission), ("A", material_features.ambient),
@@ -43,10 +49,11 @@ def model_group_name(scene: bpy.types.Scene, scene_features: model.SceneFeatures
 
 def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeatures,
                       material_features: model.MaterialFeatures,
-                      sources: list[LightSource], cache: dict[str, bpy.types.NodeTree]
-                      ) -> bpy.types.NodeTree:
+                      sources: list[LightSource], cache: dict[str, bpy.types.NodeTree],
+                      term_passes: bool = False) -> bpy.types.NodeTree:
     """Get or rebuild the model group for these features. ``cache`` holds the source
-    groups already built in this pass."""
+    groups already built in this pass. With ``term_passes`` the group also outputs each
+    term's unclamped sum (:data:`TERM_PASSES`); without, it is exactly the colour's tree."""
     surface = model.Surface()
     raw_normal = input_("raw_normal", VECTOR)
     backfacing = input_("backfacing", "float")
@@ -58,11 +65,22 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
     else:
         surface.view = input_("view_axis", VECTOR)
     color = model.material_color(scene_features, material_features, surface)
-    needed = inputs_of([color])
+    results = [color]
+    outputs = [SocketSpec(COLOR, "color", "GL lit colour")]
+    if term_passes:
+        sums = model.term_sums(scene_features, material_features, surface)
+        for field, name in TERM_PASSES.items():
+            term = getattr(sums, field)
+            results.append(term)
+            # A term that folded to a constant (0: no light or no material value has it) is
+            # the socket's default: no link needed.
+            outputs.append(SocketSpec(name, "color", f"the unclamped {field} term",
+                                      default=term.value if term.is_const else None))
+    needed = inputs_of(results)
 
     inputs = _material_sockets(needed)
-    name = model_group_name(scene, scene_features, material_features, sources)
-    tree = ensure_group(name, SHADER_TREE, inputs, [SocketSpec(COLOR, "color", "GL lit colour")])
+    name = model_group_name(scene, scene_features, material_features, sources, term_passes)
+    tree = ensure_group(name, SHADER_TREE, inputs, outputs)
     tree[FEATURES_KEY] = repr((scene_features, material_features))
     group_in, group_out = group_io(tree, 0.0)
     group_in.location = (-600.0, 300.0)
@@ -79,10 +97,11 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
 
     bind.update(bind_sources(tree, scene, sources, needed, cache))
 
-    emitted = emit(tree, [color], bind, origin=(-400.0, 0.0))
+    emitted = emit(tree, results, bind, origin=(-400.0, 0.0))
     right = max((n.location.x for n in emitted.nodes), default=0.0)
     group_out.location = (right + 250.0, 0.0)
-    connect(tree, emitted.sources[0], group_out.inputs[COLOR])
+    for spec, source in zip(outputs, emitted.sources, strict=True):
+        connect(tree, source, group_out.inputs[spec.name])
     return tree
 
 
