@@ -191,5 +191,8 @@ def node_count(material: bpy.types.Material) -> int:
     tree = material.node_tree
     if tree is None or not is_applied(material):
         return 0
-    output = owned_nodes(tree).get(ROLE_OUTPUT)
-    return evaluated_node_count(tree, output) if output is not None else 0
+    nodes = owned_nodes(tree)
+    output = nodes.get(ROLE_OUTPUT)
+    if output is None:
+        return 0
+    return evaluated_node_count(tree, output, *(nodes[r] for r in AOV_ROLES if r in nodes))

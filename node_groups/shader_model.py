@@ -105,10 +105,11 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
     return tree
 
 
-def evaluated_node_count(tree: bpy.types.NodeTree, node: bpy.types.Node) -> int:
-    """How many nodes the renderer evaluates for ``node``'s result: ``node`` and everything
-    linked upstream of it, group nodes expanded through the outputs actually used (an
-    unlinked node is never evaluated). Group Input/Output and reroutes are not counted."""
+def evaluated_node_count(tree: bpy.types.NodeTree, *nodes: bpy.types.Node) -> int:
+    """How many nodes the renderer evaluates for the results of ``nodes`` (outputs): those
+    and everything linked upstream of them, each once, group nodes expanded through the
+    outputs actually used (an unlinked node is never evaluated). Group Input/Output and
+    reroutes are not counted."""
     seen: set[tuple] = set()
     # NodeSocket.links scans every link of the tree on each call: index each tree once.
     links_into: dict[int, dict[tuple[str, str], list]] = {}
@@ -149,5 +150,6 @@ def evaluated_node_count(tree: bpy.types.NodeTree, node: bpy.types.Node) -> int:
                 follow(tree, socket, path)
 
     counted: set[tuple] = set()
-    visit(tree, node, None, ())
+    for node in nodes:
+        visit(tree, node, None, ())
     return len(counted)

@@ -185,8 +185,11 @@ def test_passes_off_leave_the_tree_as_without_them(gl):
     td.settle()
     without = td.dump_file()
     groups = sorted(g.name for g in bpy.data.node_groups)
+    material = bpy.data.materials["Mat"]
+    nodes = material.gl_lighting.node_count
     s.scene.gl_lighting.term_passes = True
     assert sorted(g.name for g in bpy.data.node_groups) != groups
+    assert material.gl_lighting.node_count > nodes + 4  # the AOV outputs and their sums
     s.scene.gl_lighting.term_passes = False
     td.settle()
     td.assert_same(without, td.dump_file())
