@@ -2,7 +2,7 @@
 
 ``inspect(context, obj, location)`` finds the point of the object's evaluated surface nearest
 ``location`` (the BVH of its loop triangles), interpolates the triangle's corner normals
-there as the renderer does (barycentric weights, object space, then the normal matrix), and
+there as Cycles does (world-space unit corner normals, barycentric weights), and
 evaluates every factor of every GL light with the numpy evaluator, from the same expression
 graph the node trees are built from (``node_groups/model.py``, OpenGL ES 1.1 §2.12.1).
 
@@ -123,6 +123,12 @@ def _barycentric(p: Vector, a: Vector, b: Vector, c: Vector) -> tuple[float, flo
     return 1.0 - v - w, v, w
 
 
+def _instanced(obj: bpy.types.Object) -> bool:
+    """Whether Cycles renders the object's mesh as an instance: its data is shared and no
+    modifier makes it the object's own."""
+    return obj.data.users > 1 and not any(m.show_render for m in obj.modifiers)
+
+
 def _nearest(depsgraph: bpy.types.Depsgraph, obj: bpy.types.Object, location: Vector) -> _Hit:
     evaluated = obj.evaluated_get(depsgraph)
     mesh = evaluated.to_mesh()
@@ -147,15 +153,22 @@ def _nearest(depsgraph: bpy.types.Depsgraph, obj: bpy.types.Object, location: Ve
                 f"{FAR_FRACTION:g} of its size, {limit:.4g}): put the 3D cursor on its surface")
         triangle = mesh.loop_triangles[index]
         weights = _barycentric(point, *(world[i] for i in triangle.vertices))
-        corners = mesh.corner_normals
-        # Barycentric interpolation of the corner normals in object space, then the normal
-        # matrix, as the renderer's smooth normal (split normals and flat faces included).
-        local = sum((corners[loop].vector * w for loop, w in zip(triangle.loops, weights,
-                                                                 strict=True)), Vector())
+        corners = [mesh.corner_normals[loop].vector for loop in triangle.loops]
+        # Cycles' smooth normal (split normals and flat faces included): a mesh only this
+        # object uses is moved to world space for rendering, each corner normal carried by
+        # the normal matrix and normalized, then interpolated; an instanced mesh (shared
+        # data) is interpolated in object space and then transformed. The two differ under
+        # non-uniform scale (measured: 6e-4).
+        if _instanced(obj):
+            smooth = normal_matrix @ sum((n * w for n, w in zip(corners, weights,
+                                                                strict=True)), Vector())
+        else:
+            smooth = sum(((normal_matrix @ n).normalized() * w
+                          for n, w in zip(corners, weights, strict=True)), Vector())
         slots = evaluated.material_slots
         slot = slots[triangle.material_index] if triangle.material_index < len(slots) else None
         material = slot.material.original if slot is not None and slot.material else None
-        return _Hit(point.copy(), (normal_matrix @ local).normalized(),
+        return _Hit(point.copy(), smooth.normalized(),
                     (normal_matrix @ triangle.normal).normalized(), material)
     finally:
         evaluated.to_mesh_clear()

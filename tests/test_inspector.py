@@ -253,3 +253,52 @@ def test_inspect_defaults_to_the_3d_cursor_and_follows_modifiers(gl):
     result = json.loads(s.scene[KEY])
     assert abs(np.linalg.norm(result["point"]) - 1.5) < 5e-3
     assert result["point"][1] < -1.45
+
+
+def test_scaled_rotated_mirrored_object(gl):
+    """The normal matrix (inverse transpose) carries the interpolated normal to the world,
+    also under non-uniform and negative scale."""
+    s = GLScene(64, 48)
+    s.camera((0.0, -6.0, 0.8), lens=60.0)
+    s.set_scene(local_viewer=True)
+    material = s.material("Mat", ambient=0.1, diffuse=(0.7, 0.6, 0.5), specular=0.6,
+                          shininess=15.0)
+    s.sphere("Ellipsoid", material, rotation_deg=(20.0, -35.0, 10.0), scale=(1.4, -0.7, 0.9),
+             segments=48, rings=24)
+    s.light("POINT", (3.0, -2.5, 1.5), name="Key", linear=0.05)
+    s.light("SUN", name="Sun", toward=(-1.0, -1.0, 0.5), diffuse=(0.3, 0.3, 0.3))
+    s.apply()
+    facts = _pixel_facts(s, s.render())
+    count = len(facts["position"])
+    for index in (count // 5, count // 2, 4 * count // 5):
+        _check_point(s, facts, index)
+
+
+def test_objects_sharing_a_scaled_mesh(gl):
+    """Cycles instances a mesh that two objects use (interpolated in object space) and
+    moves a mesh of one object to world space (interpolated there): both are followed."""
+    s = GLScene(64, 48)
+    s.camera((0.0, -8.0, 0.5), lens=50.0)
+    material = s.material("Mat", ambient=0.1, diffuse=(0.7, 0.6, 0.5), specular=0.6,
+                          shininess=15.0)
+    first = s.sphere("First", material, location=(-1.3, 0.0, 0.0), rotation_deg=(30, 0, 20),
+                     scale=(1.2, 0.5, 0.8), segments=32, rings=16)
+    second = bpy.data.objects.new("Second", first.obj.data)
+    s.scene.collection.objects.link(second)
+    second.location, second.scale = (1.3, 0.0, 0.0), (0.6, 1.0, 0.5)
+    second.rotation_euler = (0.3, 0.5, 0.0)
+    s.parts.append(type(first)(second, "Mat", "sphere", 1.0))
+    s.light("POINT", (3.0, -2.5, 1.5), name="Key")
+    s.apply()
+    facts = _pixel_facts(s, s.render())
+    for obj in (first.obj, second):
+        x = obj.location.x
+        near = np.flatnonzero(np.abs(facts["position"][:, 0] - x) < 0.3)
+        index = near[len(near) // 3]
+        bpy.context.view_layer.objects.active = obj
+        assert bpy.ops.gl_lighting.inspect(location=tuple(facts["position"][index])) == \
+            {"FINISHED"}
+        result = json.loads(s.scene[KEY])
+        assert result["object"] == obj.name
+        assert np.abs(np.array(result["normal"]) - facts["normal"][index]).max() < 1e-4
+        assert np.abs(np.array(result["color"]) - facts["color"][index]).max() < 1e-4

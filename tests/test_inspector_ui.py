@@ -85,3 +85,15 @@ def test_panel_without_clamping_says_so(gl):
     texts = _texts(_draw(s.scene))
     assert any(text.startswith("Clamp off") for text in texts)
     assert not any(text.startswith("Clamped") for text in texts)
+
+
+def test_disable_removes_the_panel_and_the_operator(gl):
+    import blender_utils
+
+    blender_utils.disable()
+    try:
+        for idname in (PANEL, "GL_LIGHTING_OT_inspect"):
+            assert not hasattr(bpy.types, idname), f"{idname} left registered"
+    finally:
+        blender_utils.enable()
+    assert hasattr(bpy.types, PANEL)
