@@ -78,12 +78,6 @@ def _collect(objects: Iterable[bpy.types.Object], report: Report
     return list(materials.values()), lit
 
 
-def check_scene(scene: bpy.types.Scene) -> None:
-    if scene.camera is None and not scene.gl_lighting.local_viewer:
-        raise LookError("The scene has no camera, which the non-local viewer needs (GL's "
-                        "eye direction): add a camera or turn on Local Viewer")
-
-
 CREATED = "gl_lighting_created"  # custom property: the GL values apply created on this ID
 
 
@@ -205,7 +199,6 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
 
 def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None) -> Report:
     """Give the objects (default: every object of the scene) the GL look."""
-    check_scene(scene)
     report = Report()
     candidates = scene_reader.scene_objects(scene) if objects is None else objects
     materials, lit = _collect(candidates, report)
@@ -241,7 +234,6 @@ def update(scene: bpy.types.Scene) -> Report:
     report = Report()
     materials, objects = applied_objects(scene)
     if materials:
-        check_scene(scene)
         _build(scene, materials, objects, report)
     return report
 

@@ -71,12 +71,6 @@ class GL_LIGHTING_OT_set_shading(bpy.types.Operator):
     def execute(self, context: bpy.types.Context) -> set[str]:
         scene = context.scene
         settings = scene.gl_lighting
-        if settings.is_applied:
-            try:
-                look.check_scene(scene)
-            except look.LookError as error:
-                self.report({"ERROR"}, str(error))
-                return {"CANCELLED"}
         settings.shading = self.mode  # its update rebuilds an applied scene
         if settings.is_applied:
             self.report({"INFO"}, f"GL Lighting: {self.mode.lower()} shading")

@@ -82,8 +82,6 @@ class SCENE_PT_gl_lighting(PropertiesPanel, bpy.types.Panel):
         applied = len(look.applied_materials(scene))
         layout.label(text=f"Applied to {applied} material(s)" if applied else "Not applied",
                      icon="CHECKMARK" if applied else "DOT")
-        if scene.camera is None and not settings.local_viewer:
-            layout.label(text="No camera: add one or turn on Local Viewer", icon="ERROR")
 
         layout.use_property_split = True
         layout.use_property_decorate = False

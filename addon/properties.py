@@ -70,7 +70,7 @@ SceneSettings = _with_proxies("GL_PG_scene", SCENE_PARAMETERS, {
     "local_viewer": bpy.props.BoolProperty(
         name="Local Viewer", default=False, update=_rebuild,
         description="GL_LIGHT_MODEL_LOCAL_VIEWER: view vector toward the eye at every "
-                    "point; off (GL's default): the camera's backward axis everywhere"),
+                    "point; off (GL's default): the view's backward axis everywhere"),
     "two_sided": bpy.props.BoolProperty(
         name="Two-Sided", default=False, update=_rebuild,
         description="GL_LIGHT_MODEL_TWO_SIDE: light back faces with the reversed normal; "

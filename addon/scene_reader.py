@@ -128,8 +128,6 @@ def read_scene(scene: bpy.types.Scene) -> SceneReading:
         lights=tuple(s.features for s in sources),
         global_ambient=not settings.prune or _live(scene, _SCENE["global_ambient"], 0.0),
         local_viewer=settings.local_viewer,
-        orthographic=scene.camera is not None and scene.camera.type == "CAMERA"
-        and scene.camera.data.type == "ORTHO",
         two_sided=settings.two_sided,
         specular_model=settings.specular_model,
         clamp=settings.clamp,

@@ -17,8 +17,7 @@ from . import culling, look, scene_reader
 _signatures: dict[int, object] = {}
 _busy = False
 # Updates of these data-block types can change which terms a scene needs.
-_STRUCTURAL = (bpy.types.Light, bpy.types.Material, bpy.types.Scene, bpy.types.Collection,
-               bpy.types.Camera)
+_STRUCTURAL = (bpy.types.Light, bpy.types.Material, bpy.types.Scene, bpy.types.Collection)
 
 
 def signature(scene: bpy.types.Scene) -> object:
@@ -26,7 +25,7 @@ def signature(scene: bpy.types.Scene) -> object:
     materials, objects = look.applied_objects(scene)
     planned = look.plan(scene, reading, materials, objects)
     return (reading.features, tuple((s.object.name, s.mode) for s in reading.sources),
-            scene.camera.name if scene.camera else None, scene.gl_lighting.shading,
+            scene.gl_lighting.shading,
             tuple(sorted(planned.items())))
 
 

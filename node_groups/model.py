@@ -102,10 +102,6 @@ class SceneFeatures:
     lights: tuple[LightFeatures, ...] = ()
     global_ambient: bool = True
     local_viewer: bool = False
-    # With the local viewer, a perspective camera's eye direction is Geometry > Incoming
-    # (exact at any distance from the origin); an orthographic camera's parallel rays make
-    # Incoming constant, so there v is formed from the camera's position as GL does.
-    orthographic: bool = False
     two_sided: bool = False
     specular_model: Literal["BLINN", "PHONG"] = "BLINN"
     clamp: bool = True

@@ -9,7 +9,7 @@ import hashlib
 import bpy
 
 from . import model, terms
-from .expr import VECTOR, input_, inputs_of, labelled, normalize
+from .expr import VECTOR, Expr, dot, input_, inputs_of, labelled, less_than, normalize
 from .interface import SocketSpec, ensure_group, group_io
 from .node_builder import connect, emit
 from .sources import SHADER_TREE, LightSource, bind_sources
@@ -41,6 +41,25 @@ def model_group_name(scene: bpy.types.Scene, scene_features: model.SceneFeatures
     return f"{MODEL_PREFIX}{len(sources)} lights · {terms_present or '-'} · {digest}"
 
 
+# |Incoming − view axis|² below this: the view is orthographic (its rays are parallel, so
+# Incoming is the axis itself, up to rounding); a perspective ray is that close to the axis
+# only within 1e-5 rad of the image centre, where both forms below agree anyway.
+_PARALLEL_RAYS = 1e-10
+
+
+def _local_view(position: Expr) -> Expr:
+    """The local viewer's v, the unit vector from the point to the eye (§2.12.1), chosen at
+    render time for the view that draws: through a perspective view the ray's own direction,
+    Geometry > Incoming (exact at any distance from the origin, where eye − P loses the
+    hit point's rounding); through an orthographic view, whose rays are all parallel,
+    normalize(eye − P) with the eye at the view's position, as GL does."""
+    incoming, axis = input_("incoming", VECTOR), input_("view_axis", VECTOR)
+    from_eye = normalize(input_("eye", VECTOR) - position)
+    offset = incoming - axis
+    orthographic = labelled(less_than(dot(offset, offset), _PARALLEL_RAYS), "orthographic")
+    return labelled(incoming + (from_eye - incoming) * orthographic, "v")
+
+
 def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeatures,
                       material_features: model.MaterialFeatures,
                       sources: list[LightSource], cache: dict[str, bpy.types.NodeTree]
@@ -51,12 +70,8 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
     raw_normal = input_("raw_normal", VECTOR)
     backfacing = input_("backfacing", "float")
     surface.normal = terms.lighting_normal(raw_normal, backfacing, scene_features.two_sided)
-    if scene_features.local_viewer and scene_features.orthographic:
-        surface.view = labelled(normalize(input_("eye", VECTOR) - surface.position), "v")
-    elif scene_features.local_viewer:
-        surface.view = input_("incoming", VECTOR)
-    else:
-        surface.view = input_("view_axis", VECTOR)
+    surface.view = (_local_view(surface.position) if scene_features.local_viewer
+                    else input_("view_axis", VECTOR))
     color = model.material_color(scene_features, material_features, surface)
     needed = inputs_of([color])
 

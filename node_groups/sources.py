@@ -143,10 +143,41 @@ SCENE_OUTPUTS = [SocketSpec("global_ambient", "color"), SocketSpec("view_axis", 
                  SocketSpec("eye", "vector")]
 
 
+def _view_transform(tree: bpy.types.NodeTree, y: float, label: str, vector_type: str,
+                    vector: tuple[float, float, float]) -> bpy.types.Node:
+    """Camera → World of ``vector``. Camera space is the view that draws the image: the
+    active camera of a render at that frame (markers included), the viewport's view in
+    Material Preview and Rendered. The view looks along its +Z there (measured)."""
+    node = tree.nodes.new("ShaderNodeVectorTransform")
+    node.location, node.label = (0.0, y), label
+    node.vector_type, node.convert_from, node.convert_to = vector_type, "CAMERA", "WORLD"
+    node.inputs[0].default_value = vector
+    return node
+
+
+def _active_camera(tree: bpy.types.NodeTree) -> tuple[bpy.types.NodeSocket,
+                                                    bpy.types.NodeSocket]:
+    """(view axis, eye) for per-vertex shading, which has no view to read: Geometry Nodes
+    evaluate once for every view, so they take the scene's active camera, whichever it is at
+    the frame (the node tracks it, markers included). Without one, Object Info gives the
+    identity transform: GL's default eye at the origin looking along −Z (identity
+    modelview, §2.12.1), axis (0, 0, 1). Rotation carries no scale, as Camera space."""
+    camera = tree.nodes.new("GeometryNodeInputActiveCamera")
+    camera.location = (-400.0, -240.0)
+    info = tree.nodes.new("GeometryNodeObjectInfo")
+    info.location, info.transform_space = (-200.0, -240.0), "ORIGINAL"
+    tree.links.new(camera.outputs[0], info.inputs["Object"])
+    axis = tree.nodes.new("FunctionNodeRotateVector")
+    axis.location, axis.label = (0.0, -160.0), "active camera +Z axis (view vector)"
+    axis.inputs["Vector"].default_value = (0.0, 0.0, 1.0)
+    tree.links.new(info.outputs["Rotation"], axis.inputs["Rotation"])
+    return axis.outputs[0], info.outputs["Location"]
+
+
 def build_scene_group(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> bpy.types.NodeTree:
-    """The scene's source group: GL_LIGHT_MODEL_AMBIENT and the non-local viewer's
-    direction, the camera's +Z axis (eye-space (0, 0, 1) in GL, §2.12.1), and the local
-    viewer's eye, the camera's position (eye-space (0, 0, 0, 1))."""
+    """The scene's source group: GL_LIGHT_MODEL_AMBIENT, the non-local viewer's direction
+    (eye-space (0, 0, 1) in GL, §2.12.1: towards the viewer) and the local viewer's eye
+    (eye-space (0, 0, 0, 1)), both taken from the view that draws the image."""
     tree = ensure_group(scene_group_name(scene, tree_type), tree_type, [], SCENE_OUTPUTS)
     tree[OWNER_KEY] = scene.name
     _, group_out = group_io(tree, 200.0)
@@ -155,16 +186,15 @@ def build_scene_group(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> b
     for i in range(3):
         drive(ambient.inputs[i], "default_value", -1, "v", [Var("v", scene, prop_path(key, i))])
     tree.links.new(ambient.outputs[0], group_out.inputs["global_ambient"])
-    axis = _combine(tree, -160.0, "camera +Z axis (view vector)")
-    if scene.camera is not None:
-        _drive_unit_axis(axis, scene.camera)
-    tree.links.new(axis.outputs[0], group_out.inputs["view_axis"])
-    eye = _combine(tree, -320.0, "camera position")
-    if scene.camera is not None:
-        for i, axis_name in enumerate("XYZ"):
-            drive(eye.inputs[i], "default_value", -1, "v",
-                  [Var("v", scene.camera, transform=f"LOC_{axis_name}")])
-    tree.links.new(eye.outputs[0], group_out.inputs["eye"])
+    if tree_type == SHADER_TREE:
+        axis = _view_transform(tree, -160.0, "view +Z axis (view vector)", "VECTOR",
+                               (0.0, 0.0, -1.0)).outputs[0]
+        eye = _view_transform(tree, -320.0, "view position (eye)", "POINT",
+                              (0.0, 0.0, 0.0)).outputs[0]
+    else:
+        axis, eye = _active_camera(tree)
+    tree.links.new(axis, group_out.inputs["view_axis"])
+    tree.links.new(eye, group_out.inputs["eye"])
     return tree
 
 

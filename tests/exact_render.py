@@ -93,3 +93,13 @@ def render(scene: bpy.types.Scene, path: Path | None = None) -> Render:
     return Render(color=combined[..., :3], alpha=combined[..., 3],
                   position=_pass(channels, "Position", "XYZ"),
                   normal=_pass(channels, "Normal", "XYZ"))
+
+
+SVM_OVERFLOW = "out of SVM stack space"
+
+
+def assert_no_svm_overflow(capfd) -> None:
+    """Cycles renders a material whose tree needs more than its fixed SVM stack wrong,
+    silently but for this console line: a render test fails on it (pytest's ``capfd``)."""
+    out, err = capfd.readouterr()
+    assert SVM_OVERFLOW not in out + err, (out + err)[-2000:]

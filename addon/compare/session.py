@@ -38,10 +38,6 @@ def check_scene(scene: bpy.types.Scene) -> None:
     if not pbr.scene_materials(scene):
         raise CompareError(f"scene '{scene.name}' has no mesh object with an editable "
                            "material: nothing to compare")
-    try:
-        look.check_scene(scene)
-    except look.LookError as error:
-        raise CompareError(str(error)) from None
 
 
 class Session:
