@@ -161,17 +161,23 @@ def _active_camera(tree: bpy.types.NodeTree) -> tuple[bpy.types.NodeSocket,
     evaluate once for every view, so they take the scene's active camera, whichever it is at
     the frame (the node tracks it, markers included). Without one, Object Info gives the
     identity transform: GL's default eye at the origin looking along −Z (identity
-    modelview, §2.12.1), axis (0, 0, 1). Rotation carries no scale, as Camera space."""
+    modelview, §2.12.1), axis (0, 0, 1). The axis is the matrix's column normalized, free of
+    the camera's scale as Camera space is (exact to rounding, unlike a trip through its
+    rotation)."""
     camera = tree.nodes.new("GeometryNodeInputActiveCamera")
-    camera.location = (-400.0, -240.0)
+    camera.location = (-600.0, -240.0)
     info = tree.nodes.new("GeometryNodeObjectInfo")
-    info.location, info.transform_space = (-200.0, -240.0), "ORIGINAL"
+    info.location, info.transform_space = (-400.0, -240.0), "ORIGINAL"
     tree.links.new(camera.outputs[0], info.inputs["Object"])
-    axis = tree.nodes.new("FunctionNodeRotateVector")
+    column = tree.nodes.new("FunctionNodeTransformDirection")
+    column.location = (-200.0, -160.0)
+    column.inputs["Direction"].default_value = (0.0, 0.0, 1.0)
+    tree.links.new(info.outputs["Transform"], column.inputs["Transform"])
+    axis = tree.nodes.new("ShaderNodeVectorMath")
     axis.location, axis.label = (0.0, -160.0), "active camera +Z axis (view vector)"
-    axis.inputs["Vector"].default_value = (0.0, 0.0, 1.0)
-    tree.links.new(info.outputs["Rotation"], axis.inputs["Rotation"])
-    return axis.outputs[0], info.outputs["Location"]
+    axis.operation = "NORMALIZE"
+    tree.links.new(column.outputs[0], axis.inputs[0])
+    return axis.outputs["Vector"], info.outputs["Location"]
 
 
 def build_scene_group(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> bpy.types.NodeTree:

@@ -52,23 +52,16 @@ def quad_scene(shading: str = "PHONG") -> bpy.types.Scene:
 # --- scene problems ------------------------------------------------------------------------
 
 
-def test_no_camera_without_local_viewer_is_refused(gl):
-    scene = bpy.context.scene
-    td.add_light(scene)
-    td.add_mesh_object("Object", td.make_textured())
-    assert scene.camera is None and not scene.gl_lighting.local_viewer
-    before = snapshot()
-    apply_fails("camera")
-    td.assert_same(before, snapshot())
-    assert not scene.gl_lighting.is_applied
-
-
-def test_no_camera_with_local_viewer_works(gl):
+@pytest.mark.parametrize("local_viewer", [False, True])
+def test_no_camera_applies_and_reverts(gl, local_viewer):
+    """GL always has an eye: without a camera the look still applies (the view that draws
+    is the eye), and revert gives everything back."""
     scene = bpy.context.scene
     td.add_light(scene)
     material = td.make_textured()
     td.add_mesh_object("Object", material)
-    scene.gl_lighting.local_viewer = True
+    scene.gl_lighting.local_viewer = local_viewer
+    assert scene.camera is None
     before = snapshot()
     apply_ok()
     assert BACKUP in material

@@ -89,50 +89,72 @@ def test_camera_switched_by_marker(gl, capfd, viewer):
     assert np.nanmax(np.abs(expected - _stale(s, render, front))) > 0.1
 
 
-def _corner_colors(obj: bpy.types.Object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """World positions, world normals and stored colours of the evaluated mesh's corners."""
+def _face_colors(obj: bpy.types.Object) -> tuple[np.ndarray, np.ndarray]:
+    """World face centres and the FLAT colours stored on the evaluated plane's faces."""
     mesh = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
+    vertices = np.array([v.co for v in mesh.vertices])
+    centres = np.array([vertices[list(p.vertices)].mean(axis=0) for p in mesh.polygons])
     m = np.array(obj.matrix_world)
-    corner_vert = np.array([loop.vertex_index for loop in mesh.loops])
-    points = np.array([v.co for v in mesh.vertices])[corner_vert] @ m[:3, :3].T + m[:3, 3]
-    normals = np.array([c.vector for c in mesh.corner_normals]) @ np.linalg.inv(m[:3, :3])
     attribute = mesh.attributes["gl_lighting_color"]
     colors = np.zeros(len(attribute.data) * 4, dtype=np.float32)
     attribute.data.foreach_get("color", colors)
-    return points, normals, colors.reshape(-1, 4)[:, :3].astype(np.float64)
+    return centres @ m[:3, :3].T + m[:3, 3], colors.reshape(-1, 4)[:, :3].astype(np.float64)
 
 
-def _corner_reference(s: GLScene, points, normals, eye, view_axis) -> np.ndarray:
+def _face_reference(s: GLScene, centres: np.ndarray, camera: bpy.types.Object | None
+                    ) -> np.ndarray:
+    """GL at the face centres of the up-facing plane, for this camera's eye (GL's default
+    eye, the origin looking along −Z, for None)."""
     lights, materials, scene = s.reference_dicts()
-    return ref.shade(points, normals, np.zeros(len(points), dtype=bool), eye=eye,
+    if camera is None:
+        eye, view_axis = np.zeros(3), np.array([0.0, 0.0, 1.0])
+    else:
+        eye, view_axis = np.array(camera.matrix_world.translation), \
+            np.array(camera.matrix_world.col[2][:3])
+    up = np.broadcast_to([0.0, 0.0, 1.0], centres.shape)
+    return ref.shade(centres, up, np.zeros(len(centres), dtype=bool), eye=eye,
                      view_axis=view_axis, lights=lights, material=materials["Mat"], scene=scene)
 
 
-def _camera_eye(camera: bpy.types.Object) -> tuple[np.ndarray, np.ndarray]:
-    m = camera.matrix_world
-    return np.array(m.translation), np.array(m.col[2][:3])
+def _pixel_faces(render: exact_render.Render, centres: np.ndarray, cell: float
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """Per covered pixel away from face edges: its index in the render and its face."""
+    hit = render.position[render.covered]
+    offset = np.abs(hit[:, None, :2] - centres[None, :, :2]).max(axis=-1)
+    face = offset.argmin(axis=1)
+    inside = offset[np.arange(len(face)), face] < 0.5 * cell - 1e-3
+    return np.flatnonzero(render.covered.reshape(-1))[inside], face[inside]
 
 
 @pytest.mark.parametrize("viewer", VIEWERS)
-def test_gouraud_follows_the_active_camera(gl, viewer):
-    """Per-vertex shading has no view of its own: it is lit for the scene's active camera
-    at the frame (GL's default eye, the origin looking along −Z, while there is none)."""
-    s = _shiny_ball(VIEWERS[viewer])
-    s.scene.gl_lighting.shading = "GOURAUD"
+def test_flat_follows_the_active_camera(gl, capfd, viewer):
+    """Per-vertex and per-face shading have no view of their own: they are lit for the
+    scene's active camera at the rendered frame (markers included, a camera added after
+    Apply included), and for GL's default eye while there is none."""
+    s = GLScene(W, H)
+    s.set_scene(local_viewer=VIEWERS[viewer], global_ambient=0.0)
+    s.scene.gl_lighting.shading = "FLAT"
+    material = s.material("Mat", ambient=0.0, diffuse=(0.2, 0.15, 0.1),
+                          specular=(1.0, 0.9, 0.8), shininess=10.0)
+    size, cuts = 2.0, 8
+    obj = s.plane("Floor", material, size=size, cuts=cuts).obj
+    s.light("POINT", (0.3, 0.5, 1.5), specular=(1.0, 0.9, 0.7))
     s.apply()
-    obj = s.parts[0].obj
-    points, normals, got = _corner_colors(obj)
-    default_eye = _corner_reference(s, points, normals, np.zeros(3), np.array([0.0, 0.0, 1.0]))
-    assert np.abs(got - default_eye).max() <= 1e-5
-    front = s.camera((0.0, -4.5, 1.0), lens=40.0, name="Front")
-    side = s.camera((3.2, -2.2, 2.4), lens=40.0, name="Side")
+    centres, got = _face_colors(obj)
+    assert np.abs(got - _face_reference(s, centres, None)).max() <= 1e-5
+    front = s.camera((0.0, -4.0, 3.0), lens=35.0, name="Front")
+    side = s.camera((3.5, 1.0, 3.0), lens=35.0, name="Side")
     s.scene.timeline_markers.new("front", frame=1).camera = front
     s.scene.timeline_markers.new("side", frame=10).camera = side
+    cell = 2.0 * size / (len(centres) ** 0.5)
     for frame, camera, other in ((1, front, side), (10, side, front)):
         s.scene.frame_set(frame)
-        assert s.scene.camera == camera
-        points, normals, got = _corner_colors(obj)
-        expected = _corner_reference(s, points, normals, *_camera_eye(camera))
-        assert np.abs(got - expected).max() <= 1e-5, frame
-        stale = _corner_reference(s, points, normals, *_camera_eye(other))
+        render = s.render()
+        exact_render.assert_no_svm_overflow(capfd)
+        pixels, faces = _pixel_faces(render, centres, cell)
+        assert len(pixels) > 300, len(pixels)
+        rendered = render.color.reshape(-1, 3)[pixels]
+        expected = _face_reference(s, centres, camera)[faces]
+        assert np.abs(rendered - expected).max() <= 1e-5, frame
+        stale = _face_reference(s, centres, other)[faces]
         assert np.abs(expected - stale).max() > 0.05
