@@ -24,7 +24,7 @@ from ..node_groups.vertex_model import (
     build_object_group,
     build_vertex_model,
 )
-from . import culling, material_tree, scene_reader, storage, vertex_shading
+from . import culling, eevee_normals, material_tree, scene_reader, storage, vertex_shading
 
 
 class LookError(Exception):
@@ -206,6 +206,7 @@ def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = N
         raise LookError("Nothing to light: " + ("; ".join(report.skipped) or
                                                 "the scene has no mesh objects"))
     _build(scene, materials, lit, report)
+    eevee_normals.turn_on(scene)
     scene.gl_lighting.is_applied = True
     return report
 
@@ -255,6 +256,7 @@ def revert(scene: bpy.types.Scene) -> Report:
     scene.gl_lighting.is_applied = False
     remove_unused_groups()
     _remove_created_values(scene)
+    eevee_normals.restore(scene)
     return report
 
 

@@ -95,6 +95,42 @@ def render(scene: bpy.types.Scene, path: Path | None = None) -> Render:
                   normal=_pass(channels, "Normal", "XYZ"))
 
 
+EEVEE = "BLENDER_EEVEE" if bpy.app.version >= (5, 0, 0) else "BLENDER_EEVEE_NEXT"
+
+
+@dataclass
+class CentreRender:
+    color: np.ndarray  # (H, W, 3)
+    object_index: np.ndarray  # (H, W): each object's pass_index, 0 for the background
+
+
+def _render_channels(scene: bpy.types.Scene, path: Path) -> dict[str, np.ndarray]:
+    scene.view_settings.view_transform = "Raw"
+    scene.render.filepath = str(path)
+    bpy.ops.render.render(write_still=True, scene=scene.name)
+    return read_exr(path)
+
+
+def render_pixel_centres(scene: bpy.types.Scene, path: Path) -> CentreRender:
+    """Cycles (set up by :func:`set_up_exact_cycles`) sampling each pixel's centre (a
+    Gaussian filter of width 0.01), with the Object Index pass."""
+    scene.render.engine = "CYCLES"
+    scene.cycles.pixel_filter_type = "GAUSSIAN"
+    scene.cycles.filter_width = 0.01
+    scene.view_layers[0].use_pass_object_index = True
+    channels = _render_channels(scene, path)
+    index = [k for k in channels if k.endswith(("Object Index.X", "IndexOB.X"))]
+    return CentreRender(_pass(channels, "Combined", "RGB"), channels[index[0]])
+
+
+def render_eevee(scene: bpy.types.Scene, path: Path) -> np.ndarray:
+    """EEVEE at one sample (the pixel centre) with the smallest filter: (H, W, 3)."""
+    scene.render.engine = EEVEE
+    scene.eevee.taa_render_samples = 1
+    scene.render.filter_size = 0.0
+    return _pass(_render_channels(scene, path), "Combined", "RGB")
+
+
 SVM_OVERFLOW = "out of SVM stack space"
 
 
