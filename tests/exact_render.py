@@ -88,6 +88,11 @@ def render(scene: bpy.types.Scene, path: Path | None = None) -> Render:
     path = path or Path(tempfile.mkdtemp()) / "render.exr"
     scene.render.filepath = str(path)
     bpy.ops.render.render(write_still=True, scene=scene.name)
+    return read_render(path)
+
+
+def read_render(path: Path) -> Render:
+    """A multilayer EXR written with the settings of :func:`set_up_exact_cycles`."""
     channels = read_exr(path)
     combined = _pass(channels, "Combined", "RGBA")
     return Render(color=combined[..., :3], alpha=combined[..., 3],

@@ -89,6 +89,30 @@ def test_camera_switched_by_marker(gl, capfd, viewer):
     assert np.nanmax(np.abs(expected - _stale(s, render, front))) > 0.1
 
 
+def test_marker_switch_renders_without_the_addon(gl, tmp_path):
+    """Saved at frame 10, where a marker binds the second camera, the file renders that
+    camera's specular in a Blender without the add-on."""
+    from test_portable import run_without_addon
+
+    s = _shiny_ball(local_viewer=True)
+    front = s.camera((0.0, -4.5, 1.0), lens=40.0, name="Front")
+    side = s.camera((3.2, -2.2, 2.4), ortho_scale=3.2, name="Side")
+    s.scene.timeline_markers.new("front", frame=1).camera = front
+    s.scene.timeline_markers.new("side", frame=10).camera = side
+    s.scene.frame_set(1)
+    s.apply()
+    s.scene.frame_set(10)
+    blend = tmp_path / "markers.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    info = run_without_addon(blend, tmp_path / "there.exr", tmp_path / "resaved.blend",
+                             tmp_path / "empty-user")
+    assert not info["registered"]
+    render = exact_render.read_render(tmp_path / "there.exr")
+    assert s.scene.camera == side
+    s.compare(render).assert_matches(min_pixels=150)
+    assert np.nanmax(np.abs(s.reference_image(render) - _stale(s, render, front))) > 0.1
+
+
 def _face_colors(obj: bpy.types.Object) -> tuple[np.ndarray, np.ndarray]:
     """World face centres and the FLAT colours stored on the evaluated plane's faces."""
     mesh = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
