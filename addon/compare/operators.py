@@ -138,7 +138,7 @@ class GL_LIGHTING_OT_compare(bpy.types.Operator):
 
     def _end(self, context: bpy.types.Context, session: Session) -> set[str]:
         state.RUNNING.discard(session.scene.name_full)
-        state.publish(session.scene.name_full, session)
+        state.publish(session.scene.name_full, session.snapshot())
         for warning in session.warnings:
             self.report({"WARNING"}, warning)
         where = f"{session.out / 'report.html'}"
@@ -207,7 +207,7 @@ class GL_LIGHTING_OT_compare(bpy.types.Operator):
             return {"CANCELLED"}
         self._session = session
         state.RUNNING.add(name)
-        state.publish(name, session)
+        state.publish(name, session.snapshot())
         wm.progress_begin(0, len(session.items))
         self._timer = wm.event_timer_add(0.05, window=context.window)
         wm.modal_handler_add(self)
@@ -229,7 +229,7 @@ class GL_LIGHTING_OT_compare(bpy.types.Operator):
         except Exception as error:
             session.finish("failed", str(error) or type(error).__name__)
             return self._stop(context)
-        state.publish(session.scene.name_full, session)
+        state.publish(session.scene.name_full, session.snapshot())
         _redraw(context)
         if more:
             return {"RUNNING_MODAL"}

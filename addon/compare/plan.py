@@ -5,7 +5,7 @@ then the rest of the physically based side; then the GL look, variant by variant
 from __future__ import annotations
 
 import re
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 SHADINGS = ("FLAT", "GOURAUD", "PHONG")
@@ -52,7 +52,6 @@ class Item:
     role: str  # 'reference' | 'noise' | 'model' | 'engine'
     shading: str | None = None
     specular_model: str | None = None
-    extra: dict = field(default_factory=dict)
 
 
 def parse_samples(text: str) -> tuple[int, ...]:

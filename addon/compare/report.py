@@ -12,52 +12,48 @@ from __future__ import annotations
 import html
 import json
 import os
-import time
-from typing import TYPE_CHECKING
+from dataclasses import asdict
 
 import bpy
 
 from . import images, matching, metrics, svg_plot
-
-if TYPE_CHECKING:
-    from .session import Session
+from .records import RenderResult, Snapshot
 
 JSON, HTML, SHEET = "report.json", "report.html", "sheet.png"
 VERSION = 1
 
 
-def _speedups(results: list[dict]) -> list[dict]:
-    ladder = [r for r in results if r["role"] == "noise"]
-    return [{"gl": g["name"], "engine": g["engine"], "cycles_samples": c["samples"],
-             "cycles_seconds": c["seconds"], "gl_seconds": g["seconds"],
-             "speedup": c["seconds"] / max(g["seconds"], 1e-9)}
-            for g in results if g["role"] == "model" for c in ladder]
+def _speedups(results: tuple[RenderResult, ...]) -> list[dict]:
+    ladder = [r for r in results if r.role == "noise"]
+    return [{"gl": g.name, "engine": g.engine, "cycles_samples": c.samples,
+             "cycles_seconds": c.seconds, "gl_seconds": g.seconds,
+             "speedup": c.seconds / max(g.seconds, 1e-9)}
+            for g in results if g.role == "model" for c in ladder]
 
 
-def _break_even(results: list[dict]) -> list[dict]:
+def _break_even(results: tuple[RenderResult, ...]) -> list[dict]:
     """For each GL render: the fewest Cycles samples whose noise is no larger than the GL
     look's model difference (None: none of the ladder gets there)."""
-    ladder = sorted((r for r in results if r["role"] == "noise"), key=lambda r: r["samples"])
+    ladder = sorted((r for r in results if r.role == "noise"), key=lambda r: r.samples)
     found = []
-    for g in (r for r in results if r["role"] == "model"):
-        match = next((c for c in ladder if c["rmse"] <= g["rmse"]), None)
-        found.append({"gl": g["name"], "cycles_samples": match["samples"] if match else None,
-                      "cycles_seconds": match["seconds"] if match else None})
+    for g in (r for r in results if r.role == "model"):
+        match = next((c for c in ladder if c.rmse <= g.rmse), None)
+        found.append({"gl": g.name, "cycles_samples": match.samples if match else None,
+                      "cycles_seconds": match.seconds if match else None})
     return found
 
 
-def summary(session: Session) -> dict:
-    notes = session.notes
-    reference = next((r for r in session.results if r["role"] == "reference"), None)
+def summary(snapshot: Snapshot) -> dict:
+    reference = next((r for r in snapshot.results if r.role == "reference"), None)
     return {
         "version": VERSION,
-        "status": session.status,
-        "message": session.message,
-        "scene": session.scene.name,
+        "status": snapshot.status,
+        "message": snapshot.message,
+        "scene": snapshot.scene,
         "blender": bpy.app.version_string,
-        "resolution": [session.width, session.height],
-        "reference": reference["name"] if reference else None,
-        "settings": session.options.as_dict(),
+        "resolution": list(snapshot.resolution),
+        "reference": reference.name if reference else None,
+        "settings": snapshot.settings,
         "metric_notes": {
             "rmse": "root mean square of the linear RGB difference over every pixel",
             "psnr": f"20·log10(1/rmse) dB, capped at {metrics.PSNR_CAP:g} for equal images",
@@ -67,22 +63,18 @@ def summary(session: Session) -> dict:
             "seconds": "wall time of the render alone (prepare_seconds: switching the scene "
                        "to it first, e.g. rebuilding the GL look)",
         },
-        "renders": session.results,
-        "speedups": _speedups(session.results),
-        "break_even": _break_even(session.results),
+        "renders": [asdict(r) for r in snapshot.results],
+        "speedups": _speedups(snapshot.results),
+        "break_even": _break_even(snapshot.results),
         "mapping": {"notes": list(matching.MAPPING_NOTES),
-                    "materials": notes.materials if notes else [],
-                    "lights": notes.lights if notes else []},
-        "skipped": session.skipped,
-        "warnings": session.warnings,
-        "total_seconds": _elapsed(session),
-        "files": {"sheet": SHEET if session.sheet_written else None,
+                    "materials": list(snapshot.material_mapping),
+                    "lights": list(snapshot.light_mapping)},
+        "skipped": [asdict(s) for s in snapshot.skipped],
+        "warnings": list(snapshot.warnings),
+        "total_seconds": snapshot.seconds,
+        "files": {"sheet": SHEET if snapshot.sheet_written else None,
                   "html": HTML},
     }
-
-
-def _elapsed(session: Session) -> float:
-    return time.perf_counter() - session.started
 
 
 def _atomic_write(path, text: str) -> None:
@@ -92,10 +84,10 @@ def _atomic_write(path, text: str) -> None:
     os.replace(temporary, path)
 
 
-def write(session: Session) -> dict:
-    data = summary(session)
-    _atomic_write(session.out / JSON, json.dumps(data, indent=2, allow_nan=False))
-    _atomic_write(session.out / HTML, render_html(data))
+def write(snapshot: Snapshot) -> dict:
+    data = summary(snapshot)
+    _atomic_write(snapshot.out / JSON, json.dumps(data, indent=2, allow_nan=False))
+    _atomic_write(snapshot.out / HTML, render_html(data))
     return data
 
 

@@ -18,6 +18,7 @@ import numpy as np
 from .. import look, sync
 from . import images, metrics, pbr, pixels, plan, render, report
 from .plan import CompareError, Item, Options
+from .records import RenderResult, Skipped, Snapshot
 from .restore import Restorer
 
 Progress = Callable[[int, int, str], None]  # (finished, total, what is happening)
@@ -59,8 +60,8 @@ class Session:
         self.width, self.height = plan.resolution(
             options, render_settings.resolution_x, render_settings.resolution_y,
             render_settings.pixel_aspect_x / render_settings.pixel_aspect_y)
-        self.results: list[dict] = []
-        self.skipped: list[dict] = []
+        self.results: list[RenderResult] = []
+        self.skipped: list[Skipped] = []
         self.warnings: list[str] = []
         self.notes: pbr.Notes | None = None
         self.status, self.message = "running", ""
@@ -98,7 +99,7 @@ class Session:
         item = self.items[self.index]
         done = "finished"
         if item.engine == "EEVEE" and self._eevee_error is not None:
-            self.skipped.append({"name": item.name, "reason": self._eevee_error})
+            self.skipped.append(Skipped(item.name, self._eevee_error))
             done = "skipped"
         else:
             self._say(f"rendering {item.name}")
@@ -107,11 +108,11 @@ class Session:
             except render.EngineUnavailable as error:
                 self._eevee_error = str(error)
                 self.warnings.append(f"{error}; the EEVEE renders are left out")
-                self.skipped.append({"name": item.name, "reason": str(error)})
+                self.skipped.append(Skipped(item.name, str(error)))
                 done = "skipped"
         self.index += 1
         self._say(f"{done} {item.name}")
-        report.write(self)
+        report.write(self.snapshot())
         return not self.done
 
     def _enter(self, item: Item) -> float:
@@ -172,20 +173,18 @@ class Session:
         preview = pixels.to_bytes(rgba, self.options.view_transform)
         pixels.write_png(self.out / f"{item.name}.png", preview)
         self._previews.append((item.label, preview))
-        result = {
-            "name": item.name, "label": item.label, "engine": item.engine,
-            "look": item.look, "role": item.role, "samples": item.samples,
-            "shading": item.shading, "specular_model": item.specular_model,
-            "seconds": seconds, "prepare_seconds": prepare,
-            **metrics.compare(rgba, self._reference),
-            "exr": exr.name, "png": f"{item.name}.png", "heatmap": None, "heatmap_max": None,
-        }
+        heatmap, heatmap_max = None, None
         if item.role != "reference":
             diff = metrics.difference(rgba, self._reference)
-            vmax = _heat_scale(diff)
-            pixels.write_png(self.out / f"{item.name}-diff.png", images.heatmap(diff, vmax))
-            result["heatmap"], result["heatmap_max"] = f"{item.name}-diff.png", vmax
-        self.results.append(result)
+            heatmap_max = _heat_scale(diff)
+            heatmap = f"{item.name}-diff.png"
+            pixels.write_png(self.out / heatmap, images.heatmap(diff, heatmap_max))
+        self.results.append(RenderResult(
+            name=item.name, label=item.label, engine=item.engine, look=item.look,
+            role=item.role, samples=item.samples, shading=item.shading,
+            specular_model=item.specular_model, seconds=seconds, prepare_seconds=prepare,
+            **metrics.compare(rgba, self._reference), exr=exr.name,
+            png=f"{item.name}.png", heatmap=heatmap, heatmap_max=heatmap_max))
 
     # --- ending ----------------------------------------------------------------------------
 
@@ -202,7 +201,7 @@ class Session:
         for restorer in (self._gl, self._physical, self._settings):
             self._report_restore_errors(restorer.restore())
         for item in self.items[self.index:]:
-            self.skipped.append({"name": item.name, "reason": status})
+            self.skipped.append(Skipped(item.name, status))
         try:  # the scene is back already: a full disk must not hide that with an error
             if self._previews:
                 pixels.write_png(self.out / report.SHEET, images.sheet(self._previews))
@@ -210,9 +209,21 @@ class Session:
         except OSError as error:
             self.warnings.append(f"cannot write {report.SHEET}: {error}")
         try:
-            report.write(self)
+            report.write(self.snapshot())
         except OSError as error:
             self.message = f"{self.message}; cannot write the report: {error}".lstrip("; ")
+
+    def snapshot(self) -> Snapshot:
+        notes = self.notes
+        return Snapshot(
+            scene=self.scene.name, out=self.out, status=self.status, message=self.message,
+            resolution=(self.width, self.height), settings=self.options.as_dict(),
+            results=tuple(self.results), skipped=tuple(self.skipped),
+            warnings=tuple(self.warnings),
+            material_mapping=tuple(notes.materials) if notes else (),
+            light_mapping=tuple(notes.lights) if notes else (),
+            seconds=time.perf_counter() - self.started, sheet_written=self.sheet_written,
+            done=self.index, total=len(self.items))
 
     def cancel(self) -> None:
         self.finish("cancelled", "cancelled by the user")

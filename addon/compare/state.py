@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from .records import Snapshot
+
 
 @dataclass
 class Shown:
@@ -22,11 +24,11 @@ SHOWN: dict[str, Shown] = {}
 RUNNING: set[str] = set()  # scenes with a modal comparison under way
 
 
-def publish(scene_name: str, session) -> None:
+def publish(scene_name: str, snapshot: Snapshot) -> None:
     SHOWN[scene_name] = Shown(
-        status=session.status, folder=str(session.out), message=session.message,
-        rows=[(r["label"], r["seconds"], r["rmse"]) for r in session.results],
-        done=session.index, total=len(session.items))
+        status=snapshot.status, folder=str(snapshot.out), message=snapshot.message,
+        rows=[(r.label, r.seconds, r.rmse) for r in snapshot.results],
+        done=snapshot.done, total=snapshot.total)
 
 
 def clear() -> None:
