@@ -181,7 +181,7 @@ def gl_lights(draw, points: np.ndarray, kinds=("POINT", "SPOT", "SUN"), edge_k=E
     if where != "free":  # exactly at a shading point, or just resolvably near one
         position = points[draw(st.integers(0, len(points) - 1))].copy()
         if where == "near_point":
-            position = position + hc._unit(draw(direction)) * 1e-5 * max(
+            position = position + hc.unit(draw(direction)) * 1e-5 * max(
                 1.0, float(np.abs(position).max()))
     k = [draw(st.one_of(st.sampled_from(edge_k), st.floats(0.0, 2.0))) for _ in range(3)]
     return ref.light(kind, position=position, axis=np.array(draw(direction)),
@@ -264,7 +264,7 @@ def geometry_problem(draw):
     scale = draw(st.sampled_from([(1.0, 1.0, 1.0), (1.5, 0.5, 2.0), (-1.0, 1.0, 1.0),
                                   (0.01, 1.0, 3.0)]))
     rotation = tuple(draw(st.floats(-180.0, 180.0)) for _ in range(3))
-    view_axis = tuple(hc._unit(draw(direction)))
+    view_axis = tuple(hc.unit(draw(direction)))
     return hc.Case("random", "random", lights, material, scene, points, normals,
                    eye=tuple(np.array(draw(vector)) * 3.0 + (0.0, 0.0, 4.0)),
                    view_axis=view_axis, rotation_deg=rotation, scale=scale)
