@@ -3,7 +3,7 @@ Cycles (per pixel) — gives GL's answer, or the documented finite limit, on gra
 back faces, h = 0, a light at the shading point, extreme shininess and spot exponents, the
 spot cutoff, singular attenuation, degenerate normals and scales, scenes far from the origin
 and colours out of range; never a NaN or an infinity. Conventions and error bounds:
-``tests/hard_cases.py``; the table of measured errors: ``tools/hard_case_table.py``."""
+``tests/hard_cases``; the table of measured errors: ``tools/hard_case_table.py``."""
 
 from __future__ import annotations
 
