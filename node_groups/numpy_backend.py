@@ -38,7 +38,7 @@ def _power_of_nonnegative(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     result = a[0] * b[0]
-    term = a[1] * b[1]
+    term = np.asarray(a[1] * b[1])  # an array even for one point (out= needs one)
     result += term
     np.multiply(a[2], b[2], out=term)
     result += term
