@@ -20,8 +20,9 @@ from collections.abc import Iterable
 import bpy
 from mathutils import Vector
 
-from ..node_groups.parameters import LIGHT_PARAMETERS, MATERIAL_PARAMETERS, by_name
-from ..node_groups.sources import FOUR_PI_SQUARED, LightSource
+from ..node_groups.equation.parameters import LIGHT_PARAMETERS, MATERIAL_PARAMETERS, by_name
+from ..node_groups.equation.physical import gl_color_from_physical
+from ..node_groups.sources import LightSource
 from . import storage
 
 _LIGHT = by_name(LIGHT_PARAMETERS)
@@ -54,9 +55,8 @@ def _world_sphere(objects: Iterable[bpy.types.Object]) -> tuple[Vector, float] |
 def _light_colors(source: LightSource) -> tuple[tuple[float, ...], ...]:
     light = source.object.data
     if source.mode == "PHYSICAL":
-        scale = math.pi if light.type == "SUN" else FOUR_PI_SQUARED
-        power = light.energy * 2.0 ** getattr(light, "exposure", 0.0)
-        value = tuple(c * power / scale for c in light.color)
+        value = gl_color_from_physical(light.type, tuple(light.color), light.energy,
+                                       getattr(light, "exposure", 0.0))
         return (0.0, 0.0, 0.0), value, value
     return tuple(storage.get_value(light, _LIGHT[n])  # type: ignore[return-value]
                  for n in ("ambient", "diffuse", "specular"))

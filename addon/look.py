@@ -11,12 +11,10 @@ from dataclasses import dataclass, field, replace
 
 import bpy
 
-from ..node_groups import interface
-from ..node_groups.model import MaterialFeatures
-from ..node_groups.parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS
-from ..node_groups.shader_model import MODEL_PREFIX, build_model_group
-from ..node_groups.sources import LIGHT_PREFIX, SCENE_PREFIX
-from ..node_groups.vertex_model import (
+from ..node_groups import group_sockets
+from ..node_groups.equation.model import MaterialFeatures
+from ..node_groups.equation.parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS
+from ..node_groups.geometry_model import (
     ATTRIBUTE_PREFIX,
     OBJECT_PREFIX,
     VERTEX_PREFIX,
@@ -24,6 +22,8 @@ from ..node_groups.vertex_model import (
     build_object_group,
     build_vertex_model,
 )
+from ..node_groups.shader_model import MODEL_PREFIX, build_model_group
+from ..node_groups.sources import LIGHT_PREFIX, SCENE_PREFIX
 from . import culling, material_tree, scene_reader, storage, vertex_shading
 
 
@@ -148,9 +148,9 @@ def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
     try:
         _build_pass(scene, materials, objects, report)
     except BaseException:
-        interface.abandon_rebuilds()
+        group_sockets.abandon_rebuilds()
         raise
-    interface.finish_rebuilds()
+    group_sockets.finish_rebuilds()
     remove_unused_groups()
 
 
@@ -195,7 +195,7 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
                      if m is not None and m.name_full in features
                      else (None, vertex_model(scene_reader.default_material_features()))
                      for m in (slot.material for slot in obj.material_slots)]
-            key = repr([(m.name_full if m else None, interface.final_name(g))
+            key = repr([(m.name_full if m else None, group_sockets.final_name(g))
                         for m, g in slots])
             if key not in cache:
                 cache[key] = build_object_group(slots, shading, reading.features.two_sided)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import bpy
 
 from ..node_groups.drivers import Var, drive, prop_path
-from ..node_groups.parameters import MATERIAL_PARAMETERS
+from ..node_groups.equation.parameters import MATERIAL_PARAMETERS
 from ..node_groups.shader_model import COLOR, evaluated_node_count
 from . import storage
 

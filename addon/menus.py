@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import bpy
 
-from ..node_groups.interface import GroupConflict
+from ..node_groups.group_sockets import GroupConflict
 from ..node_groups.library import GROUP_NAMES, GROUPS, ensure_library_group
 
 SHADER_TREE = "ShaderNodeTree"

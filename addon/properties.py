@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import bpy
 
-from ..node_groups.parameters import (
+from ..node_groups.equation.parameters import (
     LIGHT_PARAMETERS,
     MATERIAL_PARAMETERS,
     SCENE_PARAMETERS,

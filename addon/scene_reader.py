@@ -1,5 +1,5 @@
 """Reads Blender data into the model's plain descriptions: which lights are GL lights and
-which terms each light, material and the scene need (``node_groups/model.py``)."""
+which terms each light, material and the scene need (``node_groups/equation/model.py``)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ from dataclasses import dataclass, field
 
 import bpy
 
-from ..node_groups.model import LightFeatures, MaterialFeatures, SceneFeatures
-from ..node_groups.parameters import (
+from ..node_groups.equation.model import LightFeatures, MaterialFeatures, SceneFeatures
+from ..node_groups.equation.parameters import (
     LIGHT_PARAMETERS,
     MATERIAL_PARAMETERS,
     SCENE_PARAMETERS,

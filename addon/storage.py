@@ -1,8 +1,8 @@
 """GL values stored as plain custom properties on their data-blocks.
 
 A value set through ``X.gl_lighting.<name>`` lands in ``X["gl_<name>"]`` (see
-``node_groups/parameters.py`` for why), carries min/max/description for the UI, and tags the
-data-block so drivers re-evaluate at once.
+``node_groups/equation/parameters.py`` for why), carries min/max/description for the UI,
+and tags the data-block so drivers re-evaluate at once.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import math
 
 import bpy
 
-from ..node_groups.parameters import Parameter
+from ..node_groups.equation.parameters import Parameter
 
 Value = float | tuple[float, float, float]
 

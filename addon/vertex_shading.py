@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import bpy
 
-from ..node_groups.vertex_model import OBJECT_PREFIX
+from ..node_groups.geometry_model import OBJECT_PREFIX
 
 MODIFIER_NAME = "GL Lighting"
 

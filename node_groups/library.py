@@ -13,10 +13,10 @@ from dataclasses import dataclass
 
 import bpy
 
-from . import terms
-from .expr import FLOAT, VECTOR, Expr, clamp01, cos_, dot, greater_than, input_, length
-from .expr import normalize as normalize_
-from .interface import SocketSpec, ensure_group, finish_rebuilds, group_io
+from .equation import terms
+from .equation.expr import FLOAT, VECTOR, Expr, clamp01, cos_, dot, greater_than, input_, length
+from .equation.expr import normalize as normalize_
+from .group_sockets import SocketSpec, ensure_group, finish_rebuilds, group_io
 from .node_builder import connect, emit
 
 TREE = "ShaderNodeTree"

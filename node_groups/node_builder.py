@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import bpy
 
-from .expr import CLAMP01, FLOAT, VECTOR, VECTOR_OPS, Expr, Value, topological
+from .equation.expr import CLAMP01, FLOAT, VECTOR, VECTOR_OPS, Expr, Value, topological
 
 COLUMN_WIDTH = 190.0
 ROW_HEIGHT = 170.0

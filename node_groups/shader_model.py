@@ -8,9 +8,9 @@ import hashlib
 
 import bpy
 
-from . import model, terms
-from .expr import VECTOR, input_, inputs_of, labelled, normalize
-from .interface import SocketSpec, ensure_group, group_io
+from .equation import model, terms
+from .equation.expr import VECTOR, input_, inputs_of, labelled, normalize
+from .group_sockets import SocketSpec, ensure_group, group_io
 from .node_builder import connect, emit
 from .sources import SHADER_TREE, LightSource, bind_sources
 

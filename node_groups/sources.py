@@ -6,16 +6,16 @@ drivers, not one driver per material.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Literal
 
 import bpy
 
 from .drivers import Var, drive, prop_path
-from .interface import SocketSpec, ensure_group, fit_name, group_io
-from .model import LIGHT_FIELDS, LightFeatures
-from .parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS, by_name
+from .equation.model import LIGHT_FIELDS, LightFeatures
+from .equation.parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS, by_name
+from .equation.physical import gl_color_driver_expression
+from .group_sockets import SocketSpec, ensure_group, fit_name, group_io
 
 SHADER_TREE = "ShaderNodeTree"
 GEOMETRY_TREE = "GeometryNodeTree"
@@ -27,7 +27,6 @@ OWNER_KEY = "gl_lighting_source"  # custom property naming the object/scene a gr
 
 _LIGHT = by_name(LIGHT_PARAMETERS)
 _SCENE = by_name(SCENE_PARAMETERS)
-FOUR_PI_SQUARED = 4.0 * math.pi * math.pi
 
 
 @dataclass(frozen=True)
@@ -79,19 +78,17 @@ def _drive_unit_axis(node: bpy.types.Node, obj: bpy.types.Object) -> None:
 
 def _color_driver(source: LightSource, field: str, node: bpy.types.Node) -> None:
     """Drive a Combine XYZ with the light's GL colour (CLASSIC), or with the colour that
-    makes GL's diffuse term equal Cycles' direct Lambert lighting (PHYSICAL): a point or
-    spot light of power P gives radiance ρ·P·cosθ/(4π²d²), a sun of strength S gives
-    ρ·S·cosθ/π."""
+    makes GL's diffuse term equal Cycles' direct Lambert lighting (PHYSICAL, converted by
+    ``equation.physical``)."""
     light = source.object.data
     for i in range(3):
         if source.mode == "PHYSICAL":
-            scale = math.pi if light.type == "SUN" else FOUR_PI_SQUARED
+            with_exposure = hasattr(light, "exposure")  # Blender 5.0
             variables = [Var("c", light, f"color[{i}]"), Var("e", light, "energy")]
-            expression = f"c*e/{scale!r}"
-            if hasattr(light, "exposure"):  # Blender 5.0: the power scales by 2^exposure
+            if with_exposure:
                 variables.append(Var("x", light, "exposure"))
-                expression = f"c*e*pow(2,x)/{scale!r}"
-            drive(node.inputs[i], "default_value", -1, expression, variables)
+            drive(node.inputs[i], "default_value", -1,
+                  gl_color_driver_expression(light.type, with_exposure), variables)
         else:
             drive(node.inputs[i], "default_value", -1, "v",
                   [Var("v", light, prop_path(_LIGHT[field].key, i))])

@@ -15,8 +15,8 @@ import pytest
 from load_model import node_groups
 
 node_groups()
-from node_groups import expr as pure_expr  # noqa: E402
-from node_groups import numpy_backend  # noqa: E402
+from node_groups.equation import expr as pure_expr  # noqa: E402
+from node_groups.equation import numpy_backend  # noqa: E402
 
 FLOATS = ("a", "b", "c")
 VECTORS = ("u", "v")
@@ -89,7 +89,7 @@ def _geometry_nodes_values(gl: ModuleType, values: dict) -> dict[str, np.ndarray
     bound to Value / Combine XYZ nodes, stored as a point attribute of a one-vertex mesh."""
     import bpy
 
-    expr, builder = gl.node_groups.expr, gl.node_groups.node_builder
+    expr, builder = gl.node_groups.equation.expr, gl.node_groups.node_builder
     operations = _operations(expr)
     tree = bpy.data.node_groups.new("GL coverage", "GeometryNodeTree")
     tree.interface.new_socket("Geometry", in_out="INPUT", socket_type="NodeSocketGeometry")

@@ -301,7 +301,7 @@ def _owners() -> list[tuple[str, object, object]]:
 
 def _gl_values(gl) -> list[tuple[str, str, object]]:
     """(owner label, property name, Parameter) of every GL value."""
-    parameters = gl.node_groups.parameters
+    parameters = gl.node_groups.equation.parameters
     return ([("material", p.name, p) for p in parameters.MATERIAL_PARAMETERS]
             + [("light", p.name, p) for p in parameters.LIGHT_PARAMETERS]
             + [("scene", p.name, p) for p in parameters.SCENE_PARAMETERS])
@@ -449,7 +449,7 @@ def test_fuzz_random_values_render_finite(gl, tmp_path):
     td.add_mesh_object("Back", materials[2], mesh=td.grid_mesh("Back", 5.0),
                        location=(0.0, 2.0, 0.0))
     set_up_exact_cycles(scene, 16, 12)
-    parameters = gl.node_groups.parameters
+    parameters = gl.node_groups.equation.parameters
     before = snapshot()
     apply_ok()
     bad = []

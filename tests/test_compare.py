@@ -553,7 +553,8 @@ def _principled_material(name: str, **inputs) -> bpy.types.Material:
 
 
 def test_materials_from_principled_inverts_the_mapping(gl):
-    matching = _module("matching")
+    physical = importlib.import_module(
+        f"{blender_utils.addon_module_name}.node_groups.equation.physical")
     td.basic_scene()
     plastic = _principled_material("Plastic", **{"Base Color": (0.5, 0.2, 0.1, 1.0),
                                                   "Roughness": 0.4, "Metallic": 0.0})
@@ -571,12 +572,12 @@ def test_materials_from_principled_inverts_the_mapping(gl):
     assert tuple(plastic.gl_lighting.diffuse) == pytest.approx((0.5, 0.2, 0.1), rel=1e-5)
     assert tuple(plastic.gl_lighting.ambient) == pytest.approx((0.5, 0.2, 0.1), rel=1e-5)
     f0 = 0.04  # IOR 1.5, Specular IOR Level 0.5
-    assert tuple(plastic.gl_lighting.specular) == pytest.approx([f0 / matching.lobe_scale(s)] * 3,
+    assert tuple(plastic.gl_lighting.specular) == pytest.approx([f0 / physical.lobe_scale(s)] * 3,
                                                          rel=1e-4)
     # The forward mapping gives the Principled roughness and reflectance back.
-    assert matching.roughness_from_shininess(plastic.gl_lighting.shininess) == \
+    assert physical.roughness_from_shininess(plastic.gl_lighting.shininess) == \
         pytest.approx(0.4, rel=1e-5)
-    assert matching.glossy_color(tuple(plastic.gl_lighting.specular),
+    assert physical.glossy_color(tuple(plastic.gl_lighting.specular),
                                  plastic.gl_lighting.shininess) == pytest.approx([f0] * 3,
                                                                                  rel=1e-4)
     assert tuple(gold.gl_lighting.diffuse) == pytest.approx((0.0, 0.0, 0.0), abs=1e-7)
@@ -610,22 +611,23 @@ def test_materials_from_principled_without_any_is_refused(gl):
 
 
 def test_mapping_round_trips_and_limits(gl):
-    matching = _module("matching")
+    physical = importlib.import_module(
+        f"{blender_utils.addon_module_name}.node_groups.equation.physical")
     for s in (0.0, 1.0, 6.0, 10.0, 51.2, 128.0):
-        r = matching.roughness_from_shininess(s)
+        r = physical.roughness_from_shininess(s)
         assert 0.0 < r <= 1.0
-        assert matching.shininess_from_roughness(r) == pytest.approx(s, abs=1e-9)
+        assert physical.shininess_from_roughness(r) == pytest.approx(s, abs=1e-9)
         m = r * r  # Beckmann slope
         assert m == pytest.approx(math.sqrt(2 / (s + 2)))
-    assert matching.shininess_from_roughness(0.0) == matching.MAX_SHININESS
-    assert matching.lobe_scale(0.0) == 1.0 and matching.lobe_scale(38.0) == pytest.approx(0.2)
-    color, energy = matching.light_power("SUN", (0.5, 1.0, 0.25), (1, 0, 0), 3.0)
+    assert physical.shininess_from_roughness(0.0) == physical.MAX_SHININESS
+    assert physical.lobe_scale(0.0) == 1.0 and physical.lobe_scale(38.0) == pytest.approx(0.2)
+    color, energy = physical.light_power("SUN", (0.5, 1.0, 0.25), (1, 0, 0), 3.0)
     assert color == (0.5, 1.0, 0.25) and energy == pytest.approx(math.pi)
-    color, energy = matching.light_power("POINT", (2.0, 1.0, 0.0), (1.0, 0.0, 0.0), 3.0)
+    color, energy = physical.light_power("POINT", (2.0, 1.0, 0.0), (1.0, 0.0, 0.0), 3.0)
     assert color == (1.0, 0.5, 0.0) and energy == pytest.approx(2 * 4 * math.pi ** 2 * 9)
-    _, energy = matching.light_power("SPOT", (1.0, 1.0, 1.0), (1.0, 0.5, 0.25), 2.0)
+    _, energy = physical.light_power("SPOT", (1.0, 1.0, 1.0), (1.0, 0.5, 0.25), 2.0)
     assert energy == pytest.approx(4 * math.pi ** 2 * 4 / (1 + 1 + 1))
-    assert matching.light_power("POINT", (0.0, 0.0, 0.0), (1, 0, 0), 1.0)[1] == 0.0
+    assert physical.light_power("POINT", (0.0, 0.0, 0.0), (1, 0, 0), 1.0)[1] == 0.0
 
 
 # --- headless command ----------------------------------------------------------------------

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from load_model import node_groups
 
 node_groups()
-from node_groups import model, numpy_shading  # noqa: E402
+from node_groups.equation import model, numpy_shading  # noqa: E402
 
 unit = st.floats(0.0, 1.0)
 color = st.tuples(unit, unit, unit)

@@ -28,7 +28,7 @@ def _module(name: str):
 
 
 def _parameters():
-    return _module("node_groups.parameters")
+    return _module("node_groups.equation.parameters")
 
 
 # --------------------------------------------------------------------------- recording layout

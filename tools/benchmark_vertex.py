@@ -22,7 +22,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from tools.load import node_groups  # noqa: E402
 
 node_groups()
-from node_groups import model, numpy_shading  # noqa: E402
+from node_groups.equation import model, numpy_shading  # noqa: E402
 
 KINDS = ["POINT", "POINT", "POINT", "SPOT", "SPOT", "SPOT", "SUN", "SUN"]
 

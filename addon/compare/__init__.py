@@ -5,9 +5,10 @@ same lights and materials, with a speed-against-error report.
     bpy.ops.gl_lighting.materials_from_principled()        # GL values from a Cycles scene
 
 ``plan`` (options, what to render) → ``session`` (one render per step, files written at
-once, the scene restored by ``restore``) → ``report`` (JSON, HTML, ``svg_plot``), with
-``pbr``/``matching`` for the physically based side, ``render`` for the engines and
-``pixels``/``images``/``metrics`` for the pictures and numbers.
+once, the scene restored by ``restore``; its results are ``records``) → ``report`` (JSON,
+HTML, ``svg_plot``), with ``pbr`` (values from ``node_groups.equation.physical``) for the
+physically based side, ``render`` for the engines and ``pixels``/``images``/``metrics`` for
+the pictures and numbers.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """GL values from an existing Cycles scene: each material's Principled BSDF gives its GL
 diffuse, ambient, specular, shininess and emission through the inverse of the comparison's
-mapping (``matching.gl_from_principled``), so that an artist's own scene can be compared."""
+mapping (``physical.gl_from_principled``), so that an artist's own scene can be compared."""
 
 from __future__ import annotations
 
@@ -8,8 +8,9 @@ from dataclasses import dataclass, field
 
 import bpy
 
+from ...node_groups.equation import physical
 from .. import material_tree
-from . import matching, pbr
+from . import pbr
 
 PRINCIPLED = "ShaderNodeBsdfPrincipled"
 _PASS_THROUGH = {"NodeReroute"}
@@ -69,7 +70,7 @@ def gl_values(node: bpy.types.Node) -> tuple[dict[str, object], list[str]]:
     tint = _value(node, "Specular Tint", linked)
     strength = _value(node, "Emission Strength", linked) or 0.0
     emission = _value(node, "Emission Color", linked) or (0.0, 0.0, 0.0)
-    values = matching.gl_from_principled(
+    values = physical.gl_from_principled(
         base_color=_value(node, "Base Color", linked),  # type: ignore[arg-type]
         metallic=_value(node, "Metallic", linked),  # type: ignore[arg-type]
         roughness=_value(node, "Roughness", linked),  # type: ignore[arg-type]

@@ -1,5 +1,5 @@
 """The physically based side of a comparison: materials and lights made from the GL values
-(``matching.py``), put in place temporarily.
+(``node_groups.equation.physical``), put in place temporarily.
 
 A derived material is a few recorded nodes added to the material's own tree (Diffuse,
 Glossy, Emission, Add Shader, a Material Output made active), the same way the GL look adds
@@ -16,9 +16,9 @@ from dataclasses import dataclass, field
 import bpy
 from mathutils import Vector
 
-from ...node_groups.parameters import LIGHT_PARAMETERS, MATERIAL_PARAMETERS, by_name
+from ...node_groups.equation import physical
+from ...node_groups.equation.parameters import LIGHT_PARAMETERS, MATERIAL_PARAMETERS, by_name
 from .. import material_tree, scene_reader, storage
-from . import matching
 from .restore import Restorer
 
 _LIGHT = by_name(LIGHT_PARAMETERS)
@@ -108,8 +108,8 @@ def _derived_material(material: bpy.types.Material, restorer: Restorer) -> dict:
         node.inputs["Color"].default_value = (*diffuse, 1.0)
         node.inputs["Roughness"].default_value = 0.0  # Lambert
         shaders.append(node)
-    glossy = matching.glossy_color(specular, shininess)
-    roughness = matching.roughness_from_shininess(shininess)
+    glossy = physical.glossy_color(specular, shininess)
+    roughness = physical.roughness_from_shininess(shininess)
     if any(glossy):
         node = new("ShaderNodeBsdfGlossy", right, -800.0)
         node.distribution = "BECKMANN"
@@ -171,7 +171,7 @@ def _derived_light(obj: bpy.types.Object, center: Vector, restorer: Restorer) ->
     coefficients = tuple(float(storage.get_value(light, _LIGHT[n])) for n in (
         "constant_attenuation", "linear_attenuation", "quadratic_attenuation"))
     distance = (obj.matrix_world.translation - center).length
-    color, energy = matching.light_power(light.type, diffuse, coefficients,  # type: ignore
+    color, energy = physical.light_power(light.type, diffuse, coefficients,  # type: ignore
                                          distance)
     restorer.set(light, "color", color)
     restorer.set(light, "energy", energy)

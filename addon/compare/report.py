@@ -16,7 +16,8 @@ from dataclasses import asdict
 
 import bpy
 
-from . import images, matching, metrics, svg_plot
+from ...node_groups.equation import physical
+from . import images, metrics, svg_plot
 from .records import RenderResult, Snapshot
 
 JSON, HTML, SHEET = "report.json", "report.html", "sheet.png"
@@ -66,7 +67,7 @@ def summary(snapshot: Snapshot) -> dict:
         "renders": [asdict(r) for r in snapshot.results],
         "speedups": _speedups(snapshot.results),
         "break_even": _break_even(snapshot.results),
-        "mapping": {"notes": list(matching.MAPPING_NOTES),
+        "mapping": {"notes": list(physical.MAPPING_NOTES),
                     "materials": list(snapshot.material_mapping),
                     "lights": list(snapshot.light_mapping)},
         "skipped": [asdict(s) for s in snapshot.skipped],

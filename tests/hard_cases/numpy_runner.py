@@ -17,7 +17,7 @@ def _model():
     from load_model import node_groups
 
     node_groups()
-    from node_groups import model, numpy_shading
+    from node_groups.equation import model, numpy_shading
 
     return model, numpy_shading
 
@@ -50,7 +50,7 @@ def light_features(lt: dict):
 
 def run_numpy(setup: Setup, points: np.ndarray, normals: np.ndarray, back: np.ndarray,
               dtype=np.float32) -> np.ndarray:
-    """node_groups.numpy_shading.shade on the points, as the add-on would configure it. The
+    """node_groups.equation.numpy_shading.shade on the points, as the add-on would configure it. The
     lighting normal (−n on two-sided back faces) is the caller's job, as in GOURAUD."""
     model, numpy_shading = _model()
     lights = []

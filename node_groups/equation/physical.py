@@ -1,4 +1,5 @@
-"""GL values <-> physically based values: the mapping both directions use (plain math, no bpy).
+"""GL values <-> physically based values, both ways: the one home of every conversion between
+GL's colours and Blender's physical units (plain math, no bpy).
 
 Materials (GL → physically based; ``materials_from_principled`` inverts it):
 
@@ -16,7 +17,12 @@ Materials (GL → physically based; ``materials_from_principled`` inverts it):
 - GL emission e_cm → an Emission shader of colour e_cm, strength 1: exact.
 - GL ambient has no counterpart: bounced light and the world play its part.
 
-Lights ('CLASSIC' GL values → Blender power; 'PHYSICAL' lights already are Blender's):
+Lights, Blender's units → GL ('PHYSICAL' lights): a Cycles point or spot light of power P on a
+Lambert surface of albedo ρ gives ρ·P·cosθ/(4π²·d²), a sun of strength S gives ρ·S·cosθ/π; so
+GL diffuse (and specular) colour·P/(4π²) with attenuation (0, 0, 1), and colour·S/π, equal
+Cycles' direct Lambert light. Blender 5.0 scales the power by 2^exposure.
+
+Lights, GL → Blender's units ('CLASSIC' GL values, for the physically based render):
 
 - Sun: colour × strength = π·d_cl (exact for diffuse, see above).
 - Point and spot: colour × power = 4π²·d_cl·d₀²·att(d₀), att(d) = 1/(k_c + k_l·d + k_q·d²),
@@ -75,6 +81,25 @@ def glossy_color(specular: RGB, shininess: float) -> RGB:
 def specular_from_glossy(f0: RGB, shininess: float) -> RGB:
     k = lobe_scale(shininess)
     return (f0[0] / k, f0[1] / k, f0[2] / k)
+
+
+def physical_scale(kind: str) -> float:
+    """Blender power (or sun strength) per unit of GL light colour (module docstring)."""
+    return math.pi if kind == "SUN" else FOUR_PI_SQUARED
+
+
+def gl_color_from_physical(kind: str, color: RGB, energy: float, exposure: float = 0.0) -> RGB:
+    """The GL light colour of a 'PHYSICAL' light: colour·power·2^exposure / scale."""
+    k = energy * 2.0 ** exposure / physical_scale(kind)
+    return (color[0] * k, color[1] * k, color[2] * k)
+
+
+def gl_color_driver_expression(kind: str, with_exposure: bool) -> str:
+    """:func:`gl_color_from_physical` of one channel as a simple-expression driver on the
+    variables c (colour channel), e (energy) and x (exposure, Blender 5.0), so that it
+    evaluates without the add-on."""
+    scale = repr(physical_scale(kind))
+    return f"c*e*pow(2,x)/{scale}" if with_exposure else f"c*e/{scale}"
 
 
 def attenuation(constant: float, linear: float, quadratic: float, distance: float) -> float:

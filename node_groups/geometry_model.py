@@ -16,12 +16,12 @@ from typing import Literal
 
 import bpy
 
-from . import model
 from .drivers import Var, drive, prop_path
-from .expr import VECTOR, Expr, input_, inputs_of, labelled, normalize
-from .interface import SocketSpec, ensure_group, final_name, group_io
+from .equation import model
+from .equation.expr import VECTOR, Expr, input_, inputs_of, labelled, normalize
+from .equation.parameters import MATERIAL_PARAMETERS
+from .group_sockets import SocketSpec, ensure_group, final_name, group_io
 from .node_builder import connect, emit, set_socket_value
-from .parameters import MATERIAL_PARAMETERS
 from .sources import GEOMETRY_TREE, SHADER_TREE, LightSource, bind_sources
 
 VERTEX_PREFIX = "GL Vertex Model · "
