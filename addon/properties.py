@@ -18,12 +18,10 @@ from ..node_groups.equation.parameters import (
     SCENE_PARAMETERS,
     Parameter,
 )
-from . import storage
+from . import material_tree, storage, sync
 
 
 def _changed(id_: bpy.types.ID) -> None:
-    from . import sync  # sync imports the builders, which import these properties
-
     sync.values_changed(id_)
 
 
@@ -56,8 +54,6 @@ def _with_proxies(name: str, parameters: tuple[Parameter, ...], extra: dict) -> 
 
 
 def _node_count(self) -> int:
-    from . import material_tree
-
     return material_tree.node_count(self.id_data)
 
 

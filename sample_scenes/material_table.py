@@ -1,6 +1,6 @@
-"""The classic OpenGL material table (Mark Kilgard's "teapots" demo, after the table in
-``/work/shared/DESIGN.md``): ambient, diffuse and specular reflectance (RGB) and the GL
-shininess exponent (the demo's 0–1 values already multiplied by 128).
+"""The classic OpenGL material table (Mark Kilgard's "teapots" GLUT demo): ambient, diffuse
+and specular reflectance (RGB) and the GL shininess exponent (the demo's 0–1 values already
+multiplied by 128).
 
 Plain data, importable without Blender.
 """

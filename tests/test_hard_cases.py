@@ -1,4 +1,4 @@
-"""Numerical hard cases (issue 5): every backend — numpy, Geometry Nodes (GOURAUD corners),
+"""Numerical hard cases: every backend — numpy, Geometry Nodes (GOURAUD corners),
 Cycles (per pixel) — gives GL's answer, or the documented finite limit, on grazing light,
 back faces, h = 0, a light at the shading point, extreme shininess and spot exponents, the
 spot cutoff, singular attenuation, degenerate normals and scales, scenes far from the origin

@@ -50,7 +50,7 @@ ROOT = Path(__file__).resolve().parent.parent
 LIGHT_COUNTS = (1, 2, 4, 8, 16, 32)
 TOLERANCES = (0.0, 1 / 4096, 1 / 1024, 1 / 256)
 SECTIONS = ("nodes", "render", "lights", "eevee", "prune", "vertex", "apply", "tolerance")
-# Targets of issue 6, for 8 lights: GL ≤ 1.25 × floor, GL ≤ Workbench, PBR ≥ 25 × GL.
+# The performance targets, for 8 lights: GL ≤ 1.25 × floor, GL ≤ Workbench, PBR ≥ 25 × GL.
 FLOOR_LIMIT, PBR_LIMIT = 1.25, 25.0
 
 Json = dict[str, Any]
