@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 import bpy
 import numpy as np
 
-from . import normals_math
+from . import checks, normals_math
 from .reporting import send_notes
 
 ANALYTIC_ATTRIBUTE = "gl_analytic_normal"
@@ -452,6 +452,10 @@ class GL_LIGHTING_OT_set_normals(bpy.types.Operator):
     angle: bpy.props.FloatProperty(
         name="Angle", subtype="ANGLE", default=math.radians(30.0), min=0.0, max=math.pi,
         description="Smooth by Angle: edges between faces at a larger angle are sharp")
+
+    @classmethod
+    def poll(cls, context: bpy.types.Context) -> bool:
+        return checks.mesh_in_context(cls, context)
 
     def draw(self, context: bpy.types.Context) -> None:
         self.layout.prop(self, "method")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import bpy
 
-from . import look, sync
+from . import checks, look, sync
 from .reporting import send_notes
 
 
@@ -44,6 +44,10 @@ class GL_LIGHTING_OT_revert(bpy.types.Operator):
     bl_idname = "gl_lighting.revert"
     bl_label = "Revert GL Look"
     bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context: bpy.types.Context) -> bool:
+        return checks.look_applied(cls, context)
 
     def execute(self, context: bpy.types.Context) -> set[str]:
         report = look.revert(context.scene)
@@ -86,6 +90,21 @@ class GL_LIGHTING_OT_set_shading(bpy.types.Operator):
         return {"FINISHED"}
 
 
-classes = (GL_LIGHTING_OT_apply, GL_LIGHTING_OT_revert, GL_LIGHTING_OT_set_shading)
+class GL_LIGHTING_OT_report_failure(bpy.types.Operator):
+    """Show why the GL look could not be updated (the live sync reports through it)"""
+
+    bl_idname = "gl_lighting.report_failure"
+    bl_label = "GL Lighting Not Updated"
+    bl_options = {"INTERNAL"}
+
+    message: bpy.props.StringProperty(name="Message")
+
+    def execute(self, context: bpy.types.Context) -> set[str]:
+        self.report({"ERROR"}, self.message)
+        return {"FINISHED"}
+
+
+classes = (GL_LIGHTING_OT_apply, GL_LIGHTING_OT_revert, GL_LIGHTING_OT_set_shading,
+           GL_LIGHTING_OT_report_failure)
 
 register, unregister = bpy.utils.register_classes_factory(classes)

@@ -17,7 +17,7 @@ from ..node_groups.equation.parameters import (
     Parameter,
     by_name,
 )
-from . import look, material_tree, scene_reader
+from . import look, material_tree, scene_reader, sync
 from .compare import ui as compare_ui
 
 GL_MAX_LIGHTS = 8  # GL_MAX_LIGHTS of OpenGL 1.x (at least 8)
@@ -84,6 +84,9 @@ class SCENE_PT_gl_lighting(PropertiesPanel, bpy.types.Panel):
                      icon="CHECKMARK" if applied else "DOT")
         if scene.camera is None and not settings.local_viewer:
             layout.label(text="No camera: add one or turn on Local Viewer", icon="ERROR")
+        failure = sync.failure(scene)
+        if failure:
+            layout.label(text=failure, icon="ERROR")
 
         layout.use_property_split = True
         layout.use_property_decorate = False

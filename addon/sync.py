@@ -9,12 +9,16 @@ file renders the same where the add-on is absent.
 
 from __future__ import annotations
 
+import functools
+import sys
+
 import bpy
 from bpy.app.handlers import persistent
 
 from . import culling, look, scene_reader
 
 _signatures: dict[int, object] = {}
+_failures: dict[int, str] = {}  # the last rebuild that failed, per scene, until one succeeds
 _busy = False
 # Updates of these data-block types can change which terms a scene needs.
 _STRUCTURAL = (bpy.types.Light, bpy.types.Material, bpy.types.Scene, bpy.types.Collection,
@@ -36,6 +40,28 @@ def remember(scene: bpy.types.Scene) -> None:
 
 def forget(scene: bpy.types.Scene) -> None:
     _signatures.pop(scene.as_pointer(), None)
+    _failures.pop(scene.as_pointer(), None)
+
+
+def failure(scene: bpy.types.Scene) -> str | None:
+    """Why the last automatic rebuild of the scene's look failed (None: it did not)."""
+    return _failures.get(scene.as_pointer())
+
+
+def _report_failure(scene: bpy.types.Scene, message: str) -> None:
+    """Tell the user once per failure, not on every depsgraph update: on stderr, in the
+    status bar and Info log (through an operator's report, from a timer, since a handler
+    has no operator to report with), and in the Scene panel until a rebuild succeeds."""
+    if _failures.get(scene.as_pointer()) == message:
+        return
+    _failures[scene.as_pointer()] = message
+    print(message, file=sys.stderr)
+    if not bpy.app.background:
+        bpy.app.timers.register(functools.partial(_show, message), first_interval=0.0)
+
+
+def _show(message: str) -> None:
+    bpy.ops.gl_lighting.report_failure(message=message)
 
 
 def refresh(scene: bpy.types.Scene) -> bool:
@@ -50,11 +76,13 @@ def refresh(scene: bpy.types.Scene) -> bool:
     try:
         look.update(scene)
     except look.LookError as error:
-        print(f"GL Lighting: not updated: {error}")
+        _report_failure(scene, f"GL Lighting: the look of scene '{scene.name}' was not "
+                               f"updated: {error}")
         return False
     finally:
         _busy = False
     _signatures[scene.as_pointer()] = current
+    _failures.pop(scene.as_pointer(), None)
     return True
 
 
@@ -92,6 +120,7 @@ def _on_depsgraph_update(scene: bpy.types.Scene, depsgraph: bpy.types.Depsgraph)
 @persistent
 def _on_load(*_args) -> None:
     _signatures.clear()
+    _failures.clear()
 
 
 def register() -> None:
@@ -105,3 +134,4 @@ def unregister() -> None:
         if handler in handlers:
             handlers.remove(handler)
     _signatures.clear()
+    _failures.clear()

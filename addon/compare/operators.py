@@ -14,6 +14,7 @@ from pathlib import Path
 
 import bpy
 
+from .. import checks
 from ..reporting import send_notes
 from . import from_principled, interrupt, pbr, plan, state
 from .plan import CompareError, Options
@@ -111,6 +112,10 @@ class GL_LIGHTING_OT_compare(bpy.types.Operator):
 
     _session: Session | None = None
     _timer = None
+
+    @classmethod
+    def poll(cls, context: bpy.types.Context) -> bool:
+        return checks.scene_camera(cls, context)
 
     def compare_options(self) -> Options:
         samples = plan.parse_samples(self.samples)  # CompareError on a bad ladder
