@@ -25,7 +25,7 @@ Progress = Callable[[int, int, str], None]  # (finished, total, what is happenin
 HEATMAP_PERCENTILE = 99.5  # the heat map's top colour; brighter outliers are clipped
 
 
-def check_scene(scene: bpy.types.Scene) -> None:
+def check_comparable(scene: bpy.types.Scene) -> None:
     """The scene can be compared: a camera, lights, and mesh objects with materials."""
     if scene.camera is None:
         raise CompareError(f"scene '{scene.name}' has no camera: both renders show the "
@@ -50,7 +50,7 @@ class Session:
                  options: Options, progress: Progress | None = None) -> None:
         """Check everything first: a CompareError here leaves the scene untouched."""
         plan.check(options)
-        check_scene(scene)
+        check_comparable(scene)
         self.out = plan.output_folder(options.output_dir)
         plan.check_writable(self.out)
         self.scene, self.view_layer, self.options = scene, view_layer, options
@@ -259,4 +259,4 @@ def run(scene: bpy.types.Scene, view_layer: bpy.types.ViewLayer, options: Option
     return session
 
 
-__all__ = ["CompareError", "Options", "Session", "check_scene", "run"]
+__all__ = ["CompareError", "Options", "Session", "check_comparable", "run"]
