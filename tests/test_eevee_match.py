@@ -105,9 +105,10 @@ def test_revert_restores_high_quality_normals(gl, user_had_it_on):
     s = GLScene(W, H)
     _ball(s)
     s.scene.render.use_high_quality_normals = user_had_it_on
+    keys = set(s.scene.keys())
     s.apply()
     assert s.scene.render.use_high_quality_normals
     assert bpy.ops.gl_lighting.apply() == {"FINISHED"}  # again: still recorded as ours
     assert bpy.ops.gl_lighting.revert() == {"FINISHED"}
     assert s.scene.render.use_high_quality_normals == user_had_it_on
-    assert not any(key.startswith("gl_lighting") for key in s.scene.keys())
+    assert set(s.scene.keys()) == keys  # Apply's record of what it turned on is gone
