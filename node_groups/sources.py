@@ -1,7 +1,8 @@
 """Source groups: one node group per light and one per scene, whose outputs carry the
 light's and the scene's live values (transforms, GL colours, attenuation, cone) into every
 material through drivers. Moving a light or editing a value re-evaluates one group's
-drivers, not one driver per material.
+drivers, not one driver per material. The view (the eye) needs no driver: the scene group
+reads it from whatever view draws (Camera space; the active camera per vertex).
 """
 
 from __future__ import annotations
@@ -144,7 +145,8 @@ def _view_transform(tree: bpy.types.NodeTree, y: float, label: str, vector_type:
                     vector: tuple[float, float, float]) -> bpy.types.Node:
     """Camera → World of ``vector``. Camera space is the view that draws the image: the
     active camera of a render at that frame (markers included), the viewport's view in
-    Material Preview and Rendered. The view looks along its +Z there (measured)."""
+    Material Preview and Rendered. The view looks along +Z in it (measured: Camera → World
+    of (0, 0, 1) is the camera's world −Z), so (0, 0, −1) points towards the viewer."""
     node = tree.nodes.new("ShaderNodeVectorTransform")
     node.location, node.label = (0.0, y), label
     node.vector_type, node.convert_from, node.convert_to = vector_type, "CAMERA", "WORLD"
