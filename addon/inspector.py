@@ -22,8 +22,8 @@ import numpy as np
 from mathutils import Matrix, Vector
 from mathutils.bvhtree import BVHTree
 
-from ..node_groups import numpy_shading
-from ..node_groups.parameters import MATERIAL_PARAMETERS, SCENE_PARAMETERS, by_name
+from ..node_groups.equation import numpy_shading
+from ..node_groups.equation.parameters import MATERIAL_PARAMETERS, SCENE_PARAMETERS, by_name
 from ..node_groups.sources import LightSource
 from . import culling, look, material_tree, scene_reader, storage
 
@@ -206,18 +206,28 @@ def _culled(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
             for i in sorted(dropped)} if sphere else {}
 
 
+def unavailable(scene: bpy.types.Scene | None, obj: bpy.types.Object | None) -> str | None:
+    """Why nothing can be inspected whatever the location (no active mesh, no camera), or
+    None."""
+    if scene is None:
+        return "No scene"
+    if obj is None:
+        return "No active object: make the mesh to inspect active"
+    if obj.type != "MESH":
+        return f"'{obj.name}' is a {obj.type.lower()} object, not a mesh"
+    if scene.camera is None:
+        return "The scene has no camera: the inspector takes the view from the scene camera"
+    return None
+
+
 def inspect(context: bpy.types.Context, obj: bpy.types.Object | None,
             location) -> Inspection:
     """The equation at the point of ``obj``'s evaluated surface nearest ``location``."""
     scene = context.scene
-    if obj is None:
-        raise InspectionError("No active object: make the mesh to inspect active")
-    if obj.type != "MESH":
-        raise InspectionError(f"'{obj.name}' is a {obj.type.lower()} object, not a mesh")
+    reason = unavailable(scene, obj)
+    if reason is not None:
+        raise InspectionError(reason)
     camera = scene.camera
-    if camera is None:
-        raise InspectionError("The scene has no camera: the inspector takes the view from the "
-                              "scene camera")
     hit = _nearest(context.evaluated_depsgraph_get(), obj, Vector(location))
     material = hit.material
     if material is None:

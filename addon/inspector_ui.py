@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import bpy
 
-from . import inspector
+from . import checks, inspector
 
 
 def _rgb(values) -> str:
@@ -25,6 +25,10 @@ class GL_LIGHTING_OT_inspect(bpy.types.Operator):
         name="Location", size=3, subtype="XYZ",
         description="World-space point to inspect (default: the 3D cursor); the nearest "
                     "point of the active object's surface is explained")
+
+    @classmethod
+    def poll(cls, context: bpy.types.Context) -> bool:
+        return checks.inspectable(cls, context)
 
     def execute(self, context: bpy.types.Context) -> set[str]:
         scene = context.scene

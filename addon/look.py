@@ -11,12 +11,10 @@ from dataclasses import dataclass, field, replace
 
 import bpy
 
-from ..node_groups import interface
-from ..node_groups.model import MaterialFeatures
-from ..node_groups.parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS
-from ..node_groups.shader_model import MODEL_PREFIX, build_model_group
-from ..node_groups.sources import LIGHT_PREFIX, SCENE_PREFIX
-from ..node_groups.vertex_model import (
+from ..node_groups import group_sockets
+from ..node_groups.equation.model import MaterialFeatures
+from ..node_groups.equation.parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS
+from ..node_groups.geometry_model import (
     ATTRIBUTE_PREFIX,
     OBJECT_PREFIX,
     VERTEX_PREFIX,
@@ -24,7 +22,9 @@ from ..node_groups.vertex_model import (
     build_object_group,
     build_vertex_model,
 )
-from . import culling, material_tree, passes, scene_reader, storage, vertex_shading
+from ..node_groups.shader_model import MODEL_PREFIX, build_model_group
+from ..node_groups.sources import LIGHT_PREFIX, SCENE_PREFIX
+from . import culling, eevee_normals, material_tree, passes, scene_reader, storage, vertex_shading
 
 
 class LookError(Exception):
@@ -76,12 +76,6 @@ def _collect(objects: Iterable[bpy.types.Object], report: Report
             lit.append(obj)
     report.objects = len(lit)
     return list(materials.values()), lit
-
-
-def check_scene(scene: bpy.types.Scene) -> None:
-    if scene.camera is None and not scene.gl_lighting.local_viewer:
-        raise LookError("The scene has no camera, which the non-local viewer needs (GL's "
-                        "eye direction): add a camera or turn on Local Viewer")
 
 
 CREATED = "gl_lighting_created"  # custom property: the GL values apply created on this ID
@@ -148,9 +142,9 @@ def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
     try:
         _build_pass(scene, materials, objects, report)
     except BaseException:
-        interface.abandon_rebuilds()
+        group_sockets.abandon_rebuilds()
         raise
-    interface.finish_rebuilds()
+    group_sockets.finish_rebuilds()
     remove_unused_groups()
     passes.update(scene, applied=True)
 
@@ -200,7 +194,7 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
                      if m is not None and m.name_full in features
                      else (None, vertex_model(scene_reader.default_material_features()))
                      for m in (slot.material for slot in obj.material_slots)]
-            key = repr([(m.name_full if m else None, interface.final_name(g))
+            key = repr([(m.name_full if m else None, group_sockets.final_name(g))
                         for m, g in slots])
             if key not in cache:
                 cache[key] = build_object_group(slots, shading, reading.features.two_sided)
@@ -210,7 +204,6 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
 
 def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None) -> Report:
     """Give the objects (default: every object of the scene) the GL look."""
-    check_scene(scene)
     report = Report()
     candidates = scene_reader.scene_objects(scene) if objects is None else objects
     materials, lit = _collect(candidates, report)
@@ -218,6 +211,7 @@ def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = N
         raise LookError("Nothing to light: " + ("; ".join(report.skipped) or
                                                 "the scene has no mesh objects"))
     _build(scene, materials, lit, report)
+    eevee_normals.turn_on(scene)
     scene.gl_lighting.is_applied = True
     return report
 
@@ -246,7 +240,6 @@ def update(scene: bpy.types.Scene) -> Report:
     report = Report()
     materials, objects = applied_objects(scene)
     if materials:
-        check_scene(scene)
         _build(scene, materials, objects, report)
     return report
 
@@ -269,6 +262,7 @@ def revert(scene: bpy.types.Scene) -> Report:
     passes.update(scene, applied=False)
     remove_unused_groups()
     _remove_created_values(scene)
+    eevee_normals.restore(scene)
     return report
 
 

@@ -12,18 +12,16 @@ from __future__ import annotations
 
 import bpy
 
-from ..node_groups.parameters import (
+from ..node_groups.equation.parameters import (
     LIGHT_PARAMETERS,
     MATERIAL_PARAMETERS,
     SCENE_PARAMETERS,
     Parameter,
 )
-from . import storage
+from . import material_tree, storage, sync
 
 
 def _changed(id_: bpy.types.ID) -> None:
-    from . import sync  # sync imports the builders, which import these properties
-
     sync.values_changed(id_)
 
 
@@ -56,8 +54,6 @@ def _with_proxies(name: str, parameters: tuple[Parameter, ...], extra: dict) -> 
 
 
 def _node_count(self) -> int:
-    from . import material_tree
-
     return material_tree.node_count(self.id_data)
 
 
@@ -70,7 +66,7 @@ SceneSettings = _with_proxies("GL_PG_scene", SCENE_PARAMETERS, {
     "local_viewer": bpy.props.BoolProperty(
         name="Local Viewer", default=False, update=_rebuild,
         description="GL_LIGHT_MODEL_LOCAL_VIEWER: view vector toward the eye at every "
-                    "point; off (GL's default): the camera's backward axis everywhere"),
+                    "point; off (GL's default): the view's backward axis everywhere"),
     "two_sided": bpy.props.BoolProperty(
         name="Two-Sided", default=False, update=_rebuild,
         description="GL_LIGHT_MODEL_TWO_SIDE: light back faces with the reversed normal; "

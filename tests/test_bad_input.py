@@ -52,23 +52,16 @@ def quad_scene(shading: str = "PHONG") -> bpy.types.Scene:
 # --- scene problems ------------------------------------------------------------------------
 
 
-def test_no_camera_without_local_viewer_is_refused(gl):
-    scene = bpy.context.scene
-    td.add_light(scene)
-    td.add_mesh_object("Object", td.make_textured())
-    assert scene.camera is None and not scene.gl_lighting.local_viewer
-    before = snapshot()
-    apply_fails("camera")
-    td.assert_same(before, snapshot())
-    assert not scene.gl_lighting.is_applied
-
-
-def test_no_camera_with_local_viewer_works(gl):
+@pytest.mark.parametrize("local_viewer", [False, True])
+def test_no_camera_applies_and_reverts(gl, local_viewer):
+    """GL always has an eye: without a camera the look still applies (the view that draws
+    is the eye), and revert gives everything back."""
     scene = bpy.context.scene
     td.add_light(scene)
     material = td.make_textured()
     td.add_mesh_object("Object", material)
-    scene.gl_lighting.local_viewer = True
+    scene.gl_lighting.local_viewer = local_viewer
+    assert scene.camera is None
     before = snapshot()
     apply_ok()
     assert BACKUP in material
@@ -301,7 +294,7 @@ def _owners() -> list[tuple[str, object, object]]:
 
 def _gl_values(gl) -> list[tuple[str, str, object]]:
     """(owner label, property name, Parameter) of every GL value."""
-    parameters = gl.node_groups.parameters
+    parameters = gl.node_groups.equation.parameters
     return ([("material", p.name, p) for p in parameters.MATERIAL_PARAMETERS]
             + [("light", p.name, p) for p in parameters.LIGHT_PARAMETERS]
             + [("scene", p.name, p) for p in parameters.SCENE_PARAMETERS])
@@ -449,7 +442,7 @@ def test_fuzz_random_values_render_finite(gl, tmp_path):
     td.add_mesh_object("Back", materials[2], mesh=td.grid_mesh("Back", 5.0),
                        location=(0.0, 2.0, 0.0))
     set_up_exact_cycles(scene, 16, 12)
-    parameters = gl.node_groups.parameters
+    parameters = gl.node_groups.equation.parameters
     before = snapshot()
     apply_ok()
     bad = []

@@ -216,10 +216,14 @@ def test_bad_input_is_refused_clearly(gl):
     view_layer = bpy.context.view_layer
 
     view_layer.objects.active = None
+    assert not bpy.ops.gl_lighting.inspect.poll()  # greyed out, with the reason
     _refused("No active object", location=(0.0, -1.0, 0.0))
 
     view_layer.objects.active = s.scene.camera
     _refused("camera object, not a mesh", location=(0.0, -1.0, 0.0))
+    inspector = __import__(f"{gl.__name__}.addon.inspector", fromlist=["inspector"])
+    with pytest.raises(inspector.InspectionError, match="not a mesh"):
+        inspector.inspect(bpy.context, s.scene.camera, (0.0, -1.0, 0.0))
 
     view_layer.objects.active = ball
     _refused(r"from 'Ball' \(more than 0.1 of its size", location=(0.0, -5.0, 0.0))

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import bpy
 
+from .. import checks
 from ..reporting import send_notes
 from . import from_principled, interrupt, pbr, plan, state
 from .plan import CompareError, Options
@@ -112,6 +113,10 @@ class GL_LIGHTING_OT_compare(bpy.types.Operator):
     _session: Session | None = None
     _timer = None
 
+    @classmethod
+    def poll(cls, context: bpy.types.Context) -> bool:
+        return checks.scene_camera(cls, context)
+
     def compare_options(self) -> Options:
         samples = plan.parse_samples(self.samples)  # CompareError on a bad ladder
         return Options(
@@ -138,7 +143,7 @@ class GL_LIGHTING_OT_compare(bpy.types.Operator):
 
     def _end(self, context: bpy.types.Context, session: Session) -> set[str]:
         state.RUNNING.discard(session.scene.name_full)
-        state.publish(session.scene.name_full, session)
+        state.publish(session.scene.name_full, session.snapshot())
         for warning in session.warnings:
             self.report({"WARNING"}, warning)
         where = f"{session.out / 'report.html'}"
@@ -207,7 +212,7 @@ class GL_LIGHTING_OT_compare(bpy.types.Operator):
             return {"CANCELLED"}
         self._session = session
         state.RUNNING.add(name)
-        state.publish(name, session)
+        state.publish(name, session.snapshot())
         wm.progress_begin(0, len(session.items))
         self._timer = wm.event_timer_add(0.05, window=context.window)
         wm.modal_handler_add(self)
@@ -229,7 +234,7 @@ class GL_LIGHTING_OT_compare(bpy.types.Operator):
         except Exception as error:
             session.finish("failed", str(error) or type(error).__name__)
             return self._stop(context)
-        state.publish(session.scene.name_full, session)
+        state.publish(session.scene.name_full, session.snapshot())
         _redraw(context)
         if more:
             return {"RUNNING_MODAL"}
