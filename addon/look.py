@@ -45,18 +45,28 @@ class Report:
         return text
 
 
-def _collect(objects: Iterable[bpy.types.Object], report: Report
+# Object types that render a surface through its materials (measured on 4.2 and 5.0): a
+# Geometry Nodes modifier runs on meshes, curves and text, not on NURBS surfaces or
+# metaballs, which are lit per pixel whatever the shading.
+PER_VERTEX_TYPES = frozenset({"MESH", "CURVE", "FONT"})
+SURFACE_TYPES = PER_VERTEX_TYPES | {"SURFACE", "META"}
+# Types that draw nothing the look could light, passed over without a word.
+_NOT_DRAWN = frozenset({"LIGHT", "CAMERA", "EMPTY", "LIGHT_PROBE", "SPEAKER", "ARMATURE",
+                        "LATTICE"})
+OBJECT_FLAG = material_tree.OBJECT_FLAG
+
+
+def _collect(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object], report: Report
              ) -> tuple[list[bpy.types.Material], list[bpy.types.Object]]:
-    """The editable materials of the given mesh objects, and the objects that get the GL
-    look; everything else is reported."""
+    """The editable materials of the given objects, and the objects that get the GL look;
+    everything else is reported (object types that cannot take the look in one line)."""
     materials: dict[str, bpy.types.Material] = {}
     lit: list[bpy.types.Object] = []
+    refused: list[str] = []
     for obj in objects:
-        if obj.type != "MESH":
-            if obj.type not in {"LIGHT", "CAMERA", "EMPTY", "LIGHT_PROBE", "SPEAKER", "ARMATURE",
-                                "LATTICE"}:
-                report.skipped.append(f"'{obj.name}' is a {obj.type.lower()} object, not a "
-                                      "mesh: convert it to a mesh to light it the GL way")
+        if obj.type not in SURFACE_TYPES:
+            if obj.type not in _NOT_DRAWN:
+                refused.append(f"'{obj.name}' ({obj.type.lower().replace('_', ' ')})")
             continue
         slots = [slot.material for slot in obj.material_slots]
         if not any(slots):
@@ -67,6 +77,7 @@ def _collect(objects: Iterable[bpy.types.Object], report: Report
         for material in filter(None, slots):
             try:
                 material_tree.check_editable(material)
+                _check_owner(scene, material)
             except material_tree.MaterialSkipped as error:
                 report.skipped.append(str(error))
                 continue
@@ -74,8 +85,62 @@ def _collect(objects: Iterable[bpy.types.Object], report: Report
             materials[material.name_full] = material
         if editable:
             lit.append(obj)
+    if refused:
+        report.skipped.append(f"{', '.join(refused)}: no surface the GL look can shade "
+                              "(it lights meshes, curves, text, surfaces and metaballs); "
+                              "left as they are")
     report.objects = len(lit)
+    report.skipped = list(dict.fromkeys(report.skipped))  # a shared material: once
     return list(materials.values()), lit
+
+
+def _check_owner(scene: bpy.types.Scene, material: bpy.types.Material) -> None:
+    """A material carries one scene's look (its drivers read that scene's lights)."""
+    owner = material_tree.owner(material)
+    if owner is not None and owner != scene and owner.gl_lighting.is_applied:
+        raise material_tree.MaterialSkipped(
+            f"material '{material.name}' has the GL look of scene '{owner.name}' and renders "
+            f"with its lights in every scene: revert it there, or give the objects of "
+            f"'{scene.name}' a copy of the material")
+
+
+def instanced_objects(scene: bpy.types.Scene) -> set[int]:
+    """Objects (as pointers) the scene draws as instances: of collections, of Geometry Nodes
+    or particles. A modifier runs once on the source, before it is instanced, so what it
+    computes is where the source is, not where each instance is."""
+    collections = [o.instance_collection for o in scene_reader.scene_objects(scene)
+                   if o.instance_type == "COLLECTION" and o.instance_collection is not None]
+    found = {obj.as_pointer() for c in collections for obj in c.all_objects}
+    if scene == bpy.context.scene:
+        depsgraph = bpy.context.evaluated_depsgraph_get()
+        found |= {instance.object.original.as_pointer()
+                  for instance in depsgraph.object_instances
+                  if instance.is_instance
+                  and instance.object.original != instance.parent.original}
+    return found
+
+
+def object_shadings(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object]
+                    ) -> tuple[dict[str, str], list[str]]:
+    """Each object's shading (its own, or the scene's), and where FLAT/GOURAUD cannot be
+    had, why it is lit per pixel instead."""
+    instanced = instanced_objects(scene)
+    shadings, reasons = {}, []
+    for obj in objects:
+        shading = obj.gl_lighting.shading
+        if shading == "SCENE":
+            shading = scene.gl_lighting.shading
+        if shading != "PHONG":
+            if obj.type not in PER_VERTEX_TYPES:
+                reasons.append(f"'{obj.name}' (a {obj.type.lower()} takes no Geometry Nodes "
+                               "modifier)")
+                shading = "PHONG"
+            elif obj.as_pointer() in instanced:
+                reasons.append(f"'{obj.name}' (drawn as instances, which a modifier cannot "
+                               "light where each instance is)")
+                shading = "PHONG"
+        shadings[obj.name_full] = shading
+    return shadings, reasons
 
 
 def check_scene(scene: bpy.types.Scene) -> None:
@@ -121,24 +186,34 @@ def _remove_created_values(scene: bpy.types.Scene) -> None:
         id_.pop(CREATED, None)
 
 
-def plan(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
-         materials: list[bpy.types.Material], objects: list[bpy.types.Object]
-         ) -> dict[str, tuple[MaterialFeatures, frozenset[int]]]:
-    """What each material's tree holds: its features and, under per-pixel shading, the
-    lights culled from it (``addon/culling.py``)."""
-    settings = scene.gl_lighting
+def _users(objects: Iterable[bpy.types.Object]) -> dict[str, list[bpy.types.Object]]:
     users: dict[str, list[bpy.types.Object]] = {}
     for obj in objects:
         for slot in obj.material_slots:
             if slot.material is not None:
                 users.setdefault(slot.material.name_full, []).append(obj)
+    return users
+
+
+def plan(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
+         materials: list[bpy.types.Material], objects: list[bpy.types.Object],
+         shadings: dict[str, str]) -> dict[str, tuple[MaterialFeatures, frozenset[int]]]:
+    """What each material's tree holds: its features and, for its users lit per pixel, the
+    lights culled from it (``addon/culling.py``; never for instanced objects, whose
+    instances are elsewhere)."""
+    settings = scene.gl_lighting
+    users = _users(objects)
+    instanced = instanced_objects(scene) if settings.prune else set()
     result = {}
     for material in materials:
         features = scene_reader.material_features(material, settings.prune)
+        per_pixel = [o for o in users.get(material.name_full, [])
+                     if shadings[o.name_full] == "PHONG"]
         dropped = frozenset()
-        if settings.shading == "PHONG" and settings.prune:
-            dropped = culling.culled(reading.sources, material,
-                                     users.get(material.name_full, []), settings.tolerance)
+        if per_pixel and settings.prune and not any(o.as_pointer() in instanced
+                                                    for o in per_pixel):
+            dropped = culling.culled(reading.sources, material, per_pixel,
+                                     settings.tolerance)
         result[material.name_full] = (features, dropped)
     return result
 
@@ -154,78 +229,109 @@ def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
     remove_unused_groups()
 
 
+def _with_users_elsewhere(materials: list[bpy.types.Material],
+                          objects: list[bpy.types.Object]) -> set[str]:
+    """Materials also used by objects that do not get the look (they keep the user's
+    shader)."""
+    lit = {o.as_pointer() for o in objects}
+    wanted = {m.name_full for m in materials}
+    return {name for obj in bpy.data.objects if obj.as_pointer() not in lit
+            for name in (s.material.name_full for s in getattr(obj, "material_slots", ())
+                         if s.material is not None) if name in wanted}
+
+
 def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
                 objects: list[bpy.types.Object], report: Report) -> None:
     reading = scene_reader.read_scene(scene)
     report.warnings += reading.warnings
     _ensure_values(scene, reading)
-    shading = scene.gl_lighting.shading
+    shadings, reasons = object_shadings(scene, objects)
+    if reasons:
+        report.warnings.append("GL Lighting: lit per pixel instead of per vertex or face: "
+                               + ", ".join(reasons))
     cache: dict[str, bpy.types.NodeTree] = {}
-    planned = plan(scene, reading, materials, objects)
+    planned = plan(scene, reading, materials, objects, shadings)
     features = {name: material_features for name, (material_features, _) in planned.items()}
-    if shading == "PHONG":
-        models: dict[object, bpy.types.NodeTree] = {}
-        for material in materials:
+    users = _users(objects)
+    shared = _with_users_elsewhere(materials, objects)
+    models: dict[object, bpy.types.NodeTree] = {}
+    attribute_group = None
+    for material in materials:
+        modes = {shadings[o.name_full] for o in users.get(material.name_full, [])}
+        model = None
+        if "PHONG" in modes:
             key = planned[material.name_full]
             if key not in models:
                 material_features, dropped = key
                 kept = [s for i, s in enumerate(reading.sources) if i not in dropped]
-                lit = replace(reading.features,
-                                          lights=tuple(s.features for s in kept))
+                lit = replace(reading.features, lights=tuple(s.features for s in kept))
                 models[key] = build_model_group(scene, lit, material_features, kept, cache)
-            material_tree.apply(material, models[key])
-        for obj in objects:
+            model = models[key]
+        vertex = None
+        if modes - {"PHONG"}:
+            attribute_group = attribute_group or build_attribute_group(
+                reading.features.two_sided)
+            vertex = attribute_group
+        material_tree.apply(material, scene, model, vertex, material.name_full in shared)
+    vertex_models: dict[tuple[MaterialFeatures, str], bpy.types.NodeTree] = {}
+
+    def vertex_model(material_features: MaterialFeatures, shading) -> bpy.types.NodeTree:
+        key = (material_features, shading)
+        if key not in vertex_models:
+            vertex_models[key] = build_vertex_model(
+                scene, reading.features, material_features, reading.sources, shading, cache)
+        return vertex_models[key]
+
+    for obj in objects:
+        shading = shadings[obj.name_full]
+        obj[OBJECT_FLAG] = 1.0
+        if shading == "PHONG":
             vertex_shading.remove_modifier(obj)
-    else:
-        attribute_group = build_attribute_group(reading.features.two_sided)
-        for material in materials:
-            material_tree.apply(material, attribute_group)
-        vertex_models: dict[MaterialFeatures, bpy.types.NodeTree] = {}
-
-        def vertex_model(material_features: MaterialFeatures) -> bpy.types.NodeTree:
-            if material_features not in vertex_models:
-                vertex_models[material_features] = build_vertex_model(
-                    scene, reading.features, material_features, reading.sources, shading,
-                    cache)
-            return vertex_models[material_features]
-
-        for obj in objects:
-            # Slots without an editable material light with GL's default material.
-            slots = [(m, vertex_model(features[m.name_full]))
-                     if m is not None and m.name_full in features
-                     else (None, vertex_model(scene_reader.default_material_features()))
-                     for m in (slot.material for slot in obj.material_slots)]
-            key = repr([(m.name_full if m else None, interface.final_name(g))
-                        for m, g in slots])
-            if key not in cache:
-                cache[key] = build_object_group(slots, shading, reading.features.two_sided)
-            vertex_shading.ensure_modifier(obj, cache[key])
+            continue
+        # Slots without an editable material light with GL's default material.
+        slots = [(m, vertex_model(features[m.name_full], shading))
+                 if m is not None and m.name_full in features
+                 else (None, vertex_model(scene_reader.default_material_features(), shading))
+                 for m in (slot.material for slot in obj.material_slots)]
+        key = repr([(m.name_full if m else None, interface.final_name(g))
+                    for m, g in slots])
+        if key not in cache:
+            cache[key] = build_object_group(slots, shading, reading.features.two_sided)
+        vertex_shading.ensure_modifier(obj, cache[key])
     report.materials += [m.name for m in materials]
 
 
 def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None) -> Report:
-    """Give the objects (default: every object of the scene) the GL look."""
+    """Give the objects (default: every object of the scene) the GL look; objects that have
+    it already keep it (Apply to Selected adds to them)."""
     check_scene(scene)
     report = Report()
     candidates = scene_reader.scene_objects(scene) if objects is None else objects
-    materials, lit = _collect(candidates, report)
+    materials, lit = _collect(scene, candidates, report)
     if not materials:
         raise LookError("Nothing to light: " + ("; ".join(report.skipped) or
-                                                "the scene has no mesh objects"))
-    _build(scene, materials, lit, report)
+                                                "the scene has no objects with a surface"))
+    earlier_materials, earlier = applied_objects(scene)
+    materials += [m for m in earlier_materials if m not in materials]
+    lit_pointers = {o.as_pointer() for o in lit}
+    _build(scene, materials, lit + [o for o in earlier if o.as_pointer() not in lit_pointers],
+           report)
     scene.gl_lighting.is_applied = True
     return report
 
 
 def applied_objects(scene: bpy.types.Scene) -> tuple[list[bpy.types.Material],
                                                    list[bpy.types.Object]]:
-    """Materials of this scene's objects that carry the GL look, and those objects."""
+    """Materials that carry this scene's GL look, and the scene's objects that have it."""
     seen: dict[str, bpy.types.Material] = {}
     objects = []
     for obj in scene_reader.scene_objects(scene):
-        applied = [slot.material for slot in getattr(obj, "material_slots", ())
-                   if slot.material is not None and material_tree.is_applied(slot.material)]
-        if applied and obj.type == "MESH":
+        if OBJECT_FLAG not in obj or obj.type not in SURFACE_TYPES:
+            continue
+        applied = [slot.material for slot in obj.material_slots
+                   if slot.material is not None
+                   and material_tree.owner(slot.material) == scene]
+        if applied:
             objects.append(obj)
         seen.update((m.name_full, m) for m in applied)
     return list(seen.values()), objects
@@ -253,6 +359,7 @@ def revert(scene: bpy.types.Scene) -> Report:
     report.objects = len(objects)
     for obj in objects:
         vertex_shading.remove_modifier(obj)
+        obj.pop(OBJECT_FLAG, None)
     for material in materials:
         try:
             material_tree.revert(material)

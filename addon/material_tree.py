@@ -1,10 +1,17 @@
 """Putting the GL look into a material's own node tree, and taking it out again exactly.
 
-The user's nodes are never touched beyond what is recorded and restored: three tagged nodes
-are added (the model group, an Emission shader, a Material Output made active), other
-outputs' targets are set to All so that ours wins (Blender prefers an output with the exact
-render target), and a record in ``material["gl_lighting_backup"]`` says what to restore.
-The record is a plain custom property, so it survives saving and works without the add-on.
+The user's nodes are never touched beyond what is recorded and restored: tagged nodes are
+added (the look: a per-pixel model group and/or the per-vertex colour, an Emission shader, a
+Material Output made active), other outputs' targets are set to All so that ours wins
+(Blender prefers an output with the exact render target), and a record in
+``material["gl_lighting_backup"]`` says what to restore. The record is a plain custom
+property, so it survives saving and works without the add-on.
+
+The look is per object: an object carries it when its ``gl_lighting_look`` custom property
+is 1 (read by an Attribute node of type Object). Where the material also has users without
+the look, their pixels keep the user's own surface, volume and displacement. Where some
+users are lit per vertex and others per pixel, the pixel takes the per-vertex colour where
+the geometry carries it (``vertex_model.LIT_PER_VERTEX``), else the per-pixel model.
 """
 
 from __future__ import annotations
@@ -14,13 +21,24 @@ import bpy
 from ..node_groups.drivers import Var, drive, prop_path
 from ..node_groups.parameters import MATERIAL_PARAMETERS
 from ..node_groups.shader_model import COLOR, evaluated_node_count
+from ..node_groups.vertex_model import LIT_PER_VERTEX
 from . import storage
 
 TAG = "gl_lighting"  # custom property on the nodes this add-on owns
 BACKUP = "gl_lighting_backup"
+OWNER = "gl_lighting_scene"  # custom property: the scene whose lights the look uses
+OBJECT_FLAG = "gl_lighting_look"  # custom property: 1 on every object that has the look
 ROLE_GROUP, ROLE_EMISSION, ROLE_OUTPUT = "model", "emission", "output"
+ROLE_VERTEX, ROLE_CHOICE = "vertex", "choice"
+ROLE_FLAG, ROLE_OWN_SURFACE, ROLE_OWN_VOLUME, ROLE_OWN_DISPLACEMENT = (
+    "flag", "own surface", "own volume", "own displacement")
 NODE_NAMES = {ROLE_GROUP: "GL Lighting", ROLE_EMISSION: "GL Lighting Emission",
-              ROLE_OUTPUT: "GL Lighting Output"}
+              ROLE_OUTPUT: "GL Lighting Output", ROLE_VERTEX: "GL Lighting Per Vertex",
+              ROLE_CHOICE: "GL Lighting Per Vertex or Pixel",
+              ROLE_FLAG: "GL Lighting Object Has Look",
+              ROLE_OWN_SURFACE: "GL Lighting or Own Surface",
+              ROLE_OWN_VOLUME: "GL Lighting or Own Volume",
+              ROLE_OWN_DISPLACEMENT: "GL Lighting or Own Displacement"}
 NODE_COLOR = (0.55, 0.35, 0.15)
 _PARAMS = {p.name.capitalize(): p for p in MATERIAL_PARAMETERS}
 
@@ -31,6 +49,13 @@ class MaterialSkipped(Exception):
 
 def is_applied(material: bpy.types.Material) -> bool:
     return BACKUP in material
+
+
+def owner(material: bpy.types.Material) -> bpy.types.Scene | None:
+    """The scene whose lights light the material's look (None: not applied, or that scene
+    is gone)."""
+    scene = material.get(OWNER) if is_applied(material) else None
+    return scene if isinstance(scene, bpy.types.Scene) else None
 
 
 def owned_nodes(tree: bpy.types.NodeTree) -> dict[str, bpy.types.Node]:
@@ -83,40 +108,102 @@ def _remove_owned_drivers(tree: bpy.types.NodeTree, nodes) -> None:
         tree.animation_data.drivers.remove(fcurve)
 
 
-def apply(material: bpy.types.Material, model_group: bpy.types.NodeTree) -> None:
-    """Give ``material`` the GL look computed by ``model_group`` (again: update in place)."""
+def _own_output(tree: bpy.types.NodeTree, record) -> bpy.types.Node | None:
+    """The output the user's shader rendered through in Cycles before the look."""
+    names = [n for n in record["active_outputs"] if n in tree.nodes and TAG not in tree.nodes[n]]
+    by_target = sorted(names, key=lambda n: record["targets"].get(n, "ALL") not in
+                       ("ALL", "CYCLES"))
+    return tree.nodes[by_target[0]] if by_target else None
+
+
+def _sync_role(tree: bpy.types.NodeTree, nodes: dict, role: str, bl_idname: str,
+               needed: bool, location: tuple[float, float]) -> bpy.types.Node | None:
+    """The owned node of ``role``: created if needed and missing, removed if not needed."""
+    node = nodes.get(role)
+    if node is not None and not needed:
+        _remove_owned_drivers(tree, (node,))
+        tree.nodes.remove(node)
+        nodes.pop(role)
+        return None
+    if node is None and needed:
+        node = nodes[role] = _new_owned(tree, role, bl_idname)
+        node.location = location
+    return node
+
+
+def apply(material: bpy.types.Material, scene: bpy.types.Scene,
+          model_group: bpy.types.NodeTree | None,
+          vertex_group: bpy.types.NodeTree | None, keep_own: bool) -> None:
+    """Give ``material`` the GL look of ``scene`` (again: update in place): per pixel by
+    ``model_group``, per vertex by the colour ``vertex_group`` reads, or both (each object
+    as its geometry says); ``keep_own``: objects without the look keep the user's shader."""
     check_editable(material)
     if not is_applied(material):
         _record(material)
         for parameter in MATERIAL_PARAMETERS:
             storage.ensure(material, parameter)
+    material[OWNER] = scene
     if not _uses_nodes(material):
         material.use_nodes = True
     tree = material.node_tree
     nodes = owned_nodes(tree)
-    right = max((n.location.x for n in tree.nodes if TAG not in n), default=0.0) + 300.0
-    group = nodes.get(ROLE_GROUP) or _new_owned(tree, ROLE_GROUP, "ShaderNodeGroup")
-    emission = nodes.get(ROLE_EMISSION) or _new_owned(tree, ROLE_EMISSION, "ShaderNodeEmission")
-    output = nodes.get(ROLE_OUTPUT) or _new_owned(tree, ROLE_OUTPUT, "ShaderNodeOutputMaterial")
-    if not nodes:
-        for i, node in enumerate((group, emission, output)):
-            node.location = (right + 250.0 * i, 300.0)
+    x = max((n.location.x for n in tree.nodes if TAG not in n), default=0.0) + 300.0
+    group = _sync_role(tree, nodes, ROLE_GROUP, "ShaderNodeGroup", model_group is not None,
+                       (x, 300.0))
+    vertex = _sync_role(tree, nodes, ROLE_VERTEX, "ShaderNodeGroup", vertex_group is not None,
+                        (x, 500.0))
+    choice = _sync_role(tree, nodes, ROLE_CHOICE, "ShaderNodeMix",
+                        group is not None and vertex is not None, (x + 250.0, 450.0))
+    emission = _sync_role(tree, nodes, ROLE_EMISSION, "ShaderNodeEmission", True,
+                          (x + 500.0, 300.0))
+    output = _sync_role(tree, nodes, ROLE_OUTPUT, "ShaderNodeOutputMaterial", True,
+                        (x + 1000.0, 300.0))
+    own = _own_output(tree, material[BACKUP]) if keep_own else None
+    linked = {name: own.inputs[name].links[0].from_socket for name in
+              ("Surface", "Volume", "Displacement")
+              if own is not None and own.inputs[name].is_linked} if own else {}
+    flag = _sync_role(tree, nodes, ROLE_FLAG, "ShaderNodeAttribute", own is not None,
+                      (x + 500.0, 600.0))
+    roles = ((ROLE_OWN_SURFACE, "ShaderNodeMixShader", "Surface"),
+             (ROLE_OWN_VOLUME, "ShaderNodeMixShader", "Volume"),
+             (ROLE_OWN_DISPLACEMENT, "ShaderNodeMix", "Displacement"))
+    mixes = {name: _sync_role(tree, nodes, role, bl_idname,
+                              own is not None and (name == "Surface" or name in linked),
+                              (x + 750.0, 300.0 - 200.0 * i))
+             for i, (role, bl_idname, name) in enumerate(roles)}
 
-    _remove_owned_drivers(tree, (group,))
-    if group.node_tree is not model_group:
-        group.node_tree = model_group
-    group.width = 200.0
-    for socket in group.inputs:
-        parameter = _PARAMS[socket.name]
-        key = parameter.key
-        if parameter.is_color:
-            for i in range(3):
-                drive(socket, "default_value", i, "v", [Var("v", material, prop_path(key, i))])
-        else:
-            drive(socket, "default_value", -1, "v", [Var("v", material, prop_path(key))])
-    tree.links.new(group.outputs[COLOR], emission.inputs["Color"])
+    if group is not None:
+        _remove_owned_drivers(tree, (group,))
+        if group.node_tree is not model_group:
+            group.node_tree = model_group
+        group.width = 200.0
+        for socket in group.inputs:
+            parameter = _PARAMS[socket.name]
+            key = parameter.key
+            if parameter.is_color:
+                for i in range(3):
+                    drive(socket, "default_value", i, "v",
+                          [Var("v", material, prop_path(key, i))])
+            else:
+                drive(socket, "default_value", -1, "v", [Var("v", material, prop_path(key))])
+    if vertex is not None and vertex.node_tree is not vertex_group:
+        vertex.node_tree = vertex_group
+    if choice is not None:
+        choice.data_type = "RGBA"
+        by_id = {s.identifier: s for s in choice.inputs}
+        tree.links.new(vertex.outputs[LIT_PER_VERTEX], by_id["Factor_Float"])
+        tree.links.new(group.outputs[COLOR], by_id["A_Color"])
+        tree.links.new(vertex.outputs[COLOR], by_id["B_Color"])
+        color = next(s for s in choice.outputs if s.identifier == "Result_Color")
+    else:
+        color = (group or vertex).outputs[COLOR]
+    tree.links.new(color, emission.inputs["Color"])
     emission.inputs["Strength"].default_value = 1.0
-    tree.links.new(emission.outputs[0], output.inputs["Surface"])
+    if own is None:
+        tree.links.new(emission.outputs[0], output.inputs["Surface"])
+    else:
+        flag.attribute_type, flag.attribute_name = "OBJECT", OBJECT_FLAG
+        _route_own(tree, mixes, linked, flag.outputs["Fac"], emission, output)
     for other in tree.nodes:
         if other.bl_idname == "ShaderNodeOutputMaterial" and other is not output:
             other.target = "ALL"
@@ -125,6 +212,32 @@ def apply(material: bpy.types.Material, model_group: bpy.types.NodeTree) -> None
     # Cycles would build a light tree over every emissive triangle of the look, which no
     # ray ever samples (the look has no BSDF): same image, about 150 ms less per render.
     material.cycles.emission_sampling = "NONE"
+
+
+def _route_own(tree: bpy.types.NodeTree, mixes: dict, linked: dict, has_look,
+               emission: bpy.types.Node, output: bpy.types.Node) -> None:
+    """Objects with the look (flag 1) get the emission and no volume or displacement, as
+    everywhere else; the others get what the user's output received."""
+    surface = mixes["Surface"]
+    tree.links.new(has_look, surface.inputs["Fac"])
+    if "Surface" in linked:
+        tree.links.new(linked["Surface"], surface.inputs[1])
+    tree.links.new(emission.outputs[0], surface.inputs[2])
+    tree.links.new(surface.outputs[0], output.inputs["Surface"])
+    volume = mixes["Volume"]
+    if volume is not None:
+        tree.links.new(has_look, volume.inputs["Fac"])
+        tree.links.new(linked["Volume"], volume.inputs[1])
+        tree.links.new(volume.outputs[0], output.inputs["Volume"])
+    displacement = mixes["Displacement"]
+    if displacement is not None:
+        displacement.data_type = "VECTOR"
+        by_id = {s.identifier: s for s in displacement.inputs}
+        tree.links.new(has_look, by_id["Factor_Float"])
+        tree.links.new(linked["Displacement"], by_id["A_Vector"])
+        by_id["B_Vector"].default_value = (0.0, 0.0, 0.0)
+        result = next(s for s in displacement.outputs if s.identifier == "Result_Vector")
+        tree.links.new(result, output.inputs["Displacement"])
 
 
 def revert(material: bpy.types.Material) -> None:
@@ -163,6 +276,7 @@ def revert(material: bpy.types.Material) -> None:
         if parameter.key in record["created_props"] and \
                 storage.get_value(material, parameter) == parameter.default:
             material.pop(parameter.key, None)
+    material.pop(OWNER, None)
     del material[BACKUP]
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import bpy
 
+from ..node_groups.parameters import SHADING_MODES
 from . import look, sync
 from .reporting import send_notes
 
@@ -64,9 +65,7 @@ class GL_LIGHTING_OT_set_shading(bpy.types.Operator):
 
     mode: bpy.props.EnumProperty(
         name="Shading", default="PHONG",
-        items=[("FLAT", "Flat", "GL_FLAT: one colour per face, lit at its centre"),
-               ("GOURAUD", "Gouraud", "GL_SMOOTH: lit per vertex, colours interpolated"),
-               ("PHONG", "Phong", "Lit per pixel with the interpolated normal")])
+        items=SHADING_MODES)
 
     def execute(self, context: bpy.types.Context) -> set[str]:
         scene = context.scene

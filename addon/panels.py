@@ -199,6 +199,28 @@ class MATERIAL_PT_gl_lighting(PropertiesPanel, bpy.types.Panel):
             col.label(text="GL look not applied to this material", icon="DOT")
 
 
-classes = (SCENE_PT_gl_lighting, DATA_PT_gl_lighting_light, MATERIAL_PT_gl_lighting)
+class OBJECT_PT_gl_lighting(PropertiesPanel, bpy.types.Panel):
+    """The object's own GL shading (glShadeModel is set per draw call)"""
+
+    bl_context = "object"
+
+    @classmethod
+    def poll(cls, context: bpy.types.Context) -> bool:
+        obj = getattr(context, "object", None)
+        return obj is not None and obj.type in look.SURFACE_TYPES
+
+    def draw(self, context: bpy.types.Context) -> None:
+        layout = self.layout
+        obj = context.object
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.prop(obj.gl_lighting, "shading")
+        if obj.type not in look.PER_VERTEX_TYPES and obj.gl_lighting.shading in {"FLAT",
+                                                                              "GOURAUD"}:
+            layout.label(text=f"A {obj.type.lower()} is lit per pixel", icon="INFO")
+
+
+classes = (SCENE_PT_gl_lighting, DATA_PT_gl_lighting_light, MATERIAL_PT_gl_lighting,
+           OBJECT_PT_gl_lighting)
 
 register, unregister = bpy.utils.register_classes_factory(classes)

@@ -1,5 +1,5 @@
-"""``Scene.gl_lighting``, ``Light.gl_lighting`` and ``Material.gl_lighting``: the scripting
-API (names are a contract).
+"""``Scene.gl_lighting``, ``Light.gl_lighting``, ``Material.gl_lighting`` and
+``Object.gl_lighting``: the scripting API (names are a contract).
 
 Colour and number values are proxies of custom properties (``addon/storage.py``), so the
 file keeps rendering and animating without the add-on; they are not animatable through this
@@ -15,7 +15,9 @@ import bpy
 from ..node_groups.parameters import (
     LIGHT_PARAMETERS,
     MATERIAL_PARAMETERS,
+    OBJECT_SHADING_MODES,
     SCENE_PARAMETERS,
+    SHADING_MODES,
     Parameter,
 )
 from . import storage
@@ -85,9 +87,7 @@ SceneSettings = _with_proxies("GL_PG_scene", SCENE_PARAMETERS, {
         description="Clamp the lit colour to [0, 1] per channel as GL does; off keeps HDR"),
     "shading": bpy.props.EnumProperty(
         name="Shading", default="PHONG", update=_rebuild,
-        items=[("FLAT", "Flat", "GL_FLAT: one colour per face"),
-               ("GOURAUD", "Gouraud", "GL_SMOOTH: lit per vertex, interpolated"),
-               ("PHONG", "Phong", "Lit per pixel with the interpolated normal")],
+        items=SHADING_MODES,
         description="Where the equation is evaluated"),
     "prune": bpy.props.BoolProperty(
         name="Prune", default=True, update=_rebuild,
@@ -123,8 +123,15 @@ MaterialSettings = _with_proxies("GL_PG_material", MATERIAL_PARAMETERS, {
         description="Nodes the GL look evaluates for this material (groups expanded)"),
 })
 
+ObjectSettings = type("GL_PG_object", (bpy.types.PropertyGroup,), {"__annotations__": {
+    "shading": bpy.props.EnumProperty(
+        name="Shading", default="SCENE", update=_rebuild, items=OBJECT_SHADING_MODES,
+        description="Where the equation is evaluated for this object (Scene: the scene's "
+                    "Shading)"),
+}})
+
 _OWNERS = ((bpy.types.Scene, SceneSettings), (bpy.types.Light, LightSettings),
-           (bpy.types.Material, MaterialSettings))
+           (bpy.types.Material, MaterialSettings), (bpy.types.Object, ObjectSettings))
 
 
 def register() -> None:

@@ -24,9 +24,10 @@ _STRUCTURAL = (bpy.types.Light, bpy.types.Material, bpy.types.Scene, bpy.types.C
 def signature(scene: bpy.types.Scene) -> object:
     reading = scene_reader.read_scene(scene)
     materials, objects = look.applied_objects(scene)
-    planned = look.plan(scene, reading, materials, objects)
+    shadings, _ = look.object_shadings(scene, objects)
+    planned = look.plan(scene, reading, materials, objects, shadings)
     return (reading.features, tuple((s.object.name, s.mode) for s in reading.sources),
-            scene.camera.name if scene.camera else None, scene.gl_lighting.shading,
+            scene.camera.name if scene.camera else None, tuple(sorted(shadings.items())),
             tuple(sorted(planned.items())))
 
 

@@ -77,3 +77,15 @@ SCENE_PARAMETERS = (
 
 def by_name(parameters: tuple[Parameter, ...]) -> dict[str, Parameter]:
     return {p.name: p for p in parameters}
+
+
+# Where the equation is evaluated (glShadeModel, plus per-pixel): (identifier, label,
+# description), the items of every shading choice the add-on shows.
+SHADING_MODES = (
+    ("FLAT", "Flat", "GL_FLAT: one colour per face, lit at its centre"),
+    ("GOURAUD", "Gouraud", "GL_SMOOTH: lit per vertex, colours interpolated"),
+    ("PHONG", "Phong", "Lit per pixel with the interpolated normal"),
+)
+# An object's own choice: the scene's mode, or one of SHADING_MODES (glShadeModel is state
+# set per draw call, so one object can be flat and the next smooth).
+OBJECT_SHADING_MODES = (("SCENE", "Scene", "The scene's shading"), *SHADING_MODES)

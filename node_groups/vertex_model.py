@@ -28,6 +28,9 @@ VERTEX_PREFIX = "GL Vertex Model · "
 OBJECT_PREFIX = "GL Vertex Object · "
 ATTRIBUTE_PREFIX = "GL Attribute Color"
 FRONT, BACK = "gl_lighting_color", "gl_lighting_color_back"
+# 1 on every face the modifier lit (absent, 0, elsewhere): where a material is shared by
+# objects lit per vertex and per pixel, each pixel picks by it.
+LIT_PER_VERTEX = "gl_lighting_lit_per_vertex"
 Shading = Literal["FLAT", "GOURAUD"]
 DOMAIN = {"FLAT": "FACE", "GOURAUD": "CORNER"}
 _PARAMETERS = {p.name.capitalize(): p for p in MATERIAL_PARAMETERS}
@@ -186,7 +189,7 @@ def build_object_group(slots: list[tuple[bpy.types.Material | None, bpy.types.No
     """The modifier's group for a mesh whose material slots hold ``slots`` (material, its
     vertex model): each slot's model fed with that material's live values (drivers of its
     ``gl_*`` custom properties; None: GL's default material), chosen per face by material
-    index, and stored as ``gl_lighting_color`` (and ``_back``)."""
+    index, and stored as ``gl_lighting_color`` (and ``_back``), marked ``LIT_PER_VERTEX``."""
     identity = [(m.name_full if m else None, final_name(g)) for m, g in slots]
     geometry = SocketSpec("Geometry", "geometry")
     tree = ensure_group(f"{OBJECT_PREFIX}{shading.lower()} · {len(slots)} slots · "
@@ -222,16 +225,29 @@ def build_object_group(slots: list[tuple[bpy.types.Material | None, bpy.types.No
         connect(tree, _select_by_material(tree, colors[attribute], 400.0),
                 store.inputs["Value"])
         geometry_socket = store.outputs["Geometry"]
-    tree.links.new(geometry_socket, group_out.inputs["Geometry"])
+    marker = tree.nodes.new("GeometryNodeStoreNamedAttribute")
+    marker.data_type, marker.domain = "FLOAT", "FACE"
+    marker.inputs["Name"].default_value = LIT_PER_VERTEX
+    marker.inputs["Value"].default_value = 1.0
+    marker.location = (600.0 + 200.0 * len(attributes), 0.0)
+    tree.links.new(geometry_socket, marker.inputs["Geometry"])
+    tree.links.new(marker.outputs["Geometry"], group_out.inputs["Geometry"])
     group_out.location = (1100.0, 0.0)
     return tree
 
 
 def build_attribute_group(two_sided: bool) -> bpy.types.NodeTree:
-    """The shader side of GOURAUD/FLAT: the stored colour, front or back by facing."""
+    """The shader side of GOURAUD/FLAT: the stored colour, front or back by facing, and
+    whether the geometry carries it (1) or not (0)."""
     name = ATTRIBUTE_PREFIX + (" · two-sided" if two_sided else "")
-    tree = ensure_group(name, SHADER_TREE, [], [SocketSpec("Color", "color", "GL lit colour")])
+    tree = ensure_group(name, SHADER_TREE, [], [
+        SocketSpec("Color", "color", "GL lit colour"),
+        SocketSpec(LIT_PER_VERTEX, "float", "1 where the geometry carries the colour")])
     _, group_out = group_io(tree, 400.0)
+    marker = tree.nodes.new("ShaderNodeAttribute")
+    marker.attribute_type, marker.attribute_name = "GEOMETRY", LIT_PER_VERTEX
+    marker.location = (0.0, -500.0)
+    tree.links.new(marker.outputs["Fac"], group_out.inputs[LIT_PER_VERTEX])
     front = tree.nodes.new("ShaderNodeAttribute")
     front.attribute_type, front.attribute_name = "GEOMETRY", FRONT
     if not two_sided:

@@ -39,7 +39,9 @@ def owned(material) -> list[bpy.types.Node]:
 def assert_applied(material) -> None:
     assert BACKUP in material, f"{material.name} was not given the GL look"
     roles = sorted(n[TAG] for n in owned(material))
-    assert roles == ["emission", "model", "output"], (material.name, roles)
+    # lit per pixel (the model group) or per vertex (the stored colour), not both here
+    assert roles in (["emission", "model", "output"], ["emission", "output", "vertex"]), \
+        (material.name, roles)
     outputs = [n for n in material.node_tree.nodes
                if n.bl_idname == "ShaderNodeOutputMaterial" and n.is_active_output]
     assert [n[TAG] for n in outputs if TAG in n] == ["output"]
@@ -55,12 +57,13 @@ def assert_shading_modifier(obj, shading: str) -> None:
         assert len(ours) == 1 and obj.modifiers[-1] == ours[0], list(obj.modifiers)
 
 
-def assert_lit_objects(shading: str) -> None:
-    """Every mesh object showing a GL material carries the shading modifier iff GOURAUD/FLAT."""
+def assert_lit_objects(shading: str, per_pixel: tuple[str, ...] = ()) -> None:
+    """Every mesh object showing a GL material carries the shading modifier iff GOURAUD/FLAT,
+    except those lit per pixel whatever the shading (instanced ones)."""
     for obj in bpy.data.objects:
         if obj.type == "MESH" and any(s.material is not None and BACKUP in s.material
                                       for s in obj.material_slots):
-            assert_shading_modifier(obj, shading)
+            assert_shading_modifier(obj, "PHONG" if obj.name in per_pixel else shading)
 
 
 def assert_no_duplicate_names() -> None:
@@ -412,7 +415,7 @@ def test_instanced_collection(gl, shading):
     td.add_mesh_object("Plain", plain)
     before = snapshot()
     apply()
-    assert_lit_objects(shading)
+    assert_lit_objects(shading, per_pixel=("Prop",))
     _one_set_of_nodes(plain)
     _one_set_of_nodes(instanced)
     revert()
@@ -433,7 +436,7 @@ def test_collection_both_linked_and_instanced(gl, shading):
     scene.collection.objects.link(empty)
     before = snapshot()
     apply()
-    assert_lit_objects(shading)
+    assert_lit_objects(shading, per_pixel=("Prop",))
     _one_set_of_nodes(material)
     revert()
     td.assert_same(before, snapshot())

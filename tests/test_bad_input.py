@@ -152,41 +152,35 @@ def test_more_than_eight_lights_work_with_a_note(gl, capfd):
 # --- objects that cannot be lit ------------------------------------------------------------
 
 
-def _curve_and_text(material) -> None:
-    curve_data = bpy.data.curves.new("Curve", "CURVE")
-    spline = curve_data.splines.new("POLY")
-    spline.points.add(1)
-    curve_data.bevel_depth = 0.1
-    curve_data.materials.append(material)
-    curve = bpy.data.objects.new("Curve", curve_data)
-    bpy.context.scene.collection.objects.link(curve)
-    text_data = bpy.data.curves.new("Text", "FONT")
-    text_data.body = "GL"
-    text_data.materials.append(material)
-    text = bpy.data.objects.new("Text", text_data)
-    bpy.context.scene.collection.objects.link(text)
+def _volume_and_grease_pencil(material) -> None:
+    volume_data = bpy.data.volumes.new("Smoke")
+    volume_data.materials.append(material)
+    bpy.context.scene.collection.objects.link(bpy.data.objects.new("Smoke", volume_data))
+    pencil = bpy.data.objects.new("Sketch", bpy.data.grease_pencils.new("Sketch"))
+    bpy.context.scene.collection.objects.link(pencil)
 
 
-def test_curve_and_text_alone_are_refused_with_reasons(gl):
+def test_volume_and_grease_pencil_alone_are_refused_in_one_report(gl):
     quad_scene()
-    _curve_and_text(td.make_textured("On Curves"))
+    _volume_and_grease_pencil(td.make_textured("In Smoke"))
     before = snapshot()
-    message = apply_fails("Curve", "Text", "mesh")
-    assert "convert" in message.lower()
+    message = apply_fails("'Smoke' (volume)", "'Sketch' (grease", "no surface")
+    assert message.count("Skipped") <= 1 and message.count("Smoke") == 1, message
     td.assert_same(before, snapshot())
 
 
-def test_curve_and_text_are_skipped_next_to_a_mesh(gl, capfd):
+def test_volume_and_grease_pencil_are_named_once_next_to_a_mesh(gl, capfd):
     quad_scene()
-    on_curves = td.make_textured("On Curves")
-    _curve_and_text(on_curves)
+    in_smoke = td.make_textured("In Smoke")
+    _volume_and_grease_pencil(in_smoke)
     material = td.new_material("M")
     td.add_mesh_object("Object", material)
     before = snapshot()
     out = apply_ok(capfd)
-    assert "'Curve'" in out and "'Text'" in out and "skipped" in out.lower(), out
+    skipped = [line for line in out.splitlines() if "Skipped" in line]
+    assert len(skipped) == 1 and "'Smoke'" in skipped[0] and "'Sketch'" in skipped[0], out
     assert BACKUP in material
-    td.assert_same(before["materials"]["On Curves"], td.dump_file()["materials"]["On Curves"])
+    td.assert_same(before["materials"]["In Smoke"], td.dump_file()["materials"]["In Smoke"])
     assert bpy.ops.gl_lighting.revert() == {"FINISHED"}
     td.assert_same(before, snapshot())
 

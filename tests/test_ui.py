@@ -262,9 +262,9 @@ def _keys(ids) -> dict[str, set[str]]:
 # --------------------------------------------------------------------------- panels
 
 
-def test_addon_registers_three_panels(gl):
+def test_addon_registers_four_panels(gl):
     contexts = {cls.bl_context for cls in panel_classes()}
-    assert contexts == {"scene", "data", "material"}
+    assert contexts == {"scene", "data", "material", "object"}
     for cls in panel_classes():
         assert cls.bl_label == "GL Lighting"
         assert (cls.bl_space_type, cls.bl_region_type) == ("PROPERTIES", "WINDOW")
@@ -326,6 +326,15 @@ def test_scene_panel_draws_apply_revert_and_switches(gl):
     drawn = {c.name for c in record.props if c.data == scene_data.scene.gl_lighting}
     assert {"local_viewer", "two_sided", "specular_model", "clamp", "shading"} <= drawn
     assert not any("nodes to every material" in label.text for label in record.labels)
+
+
+def test_object_panel_draws_the_object_shading(gl):
+    scene_data = build_scene()
+    context = context_for(scene_data.scene, scene_data.cube)
+    drawn = draw(panel("OBJECT_PT_gl_lighting"), context)
+    assert [(c.data, c.name) for c in drawn.props] == [(scene_data.cube.gl_lighting, "shading")]
+    assert not panel("OBJECT_PT_gl_lighting").poll(context_for(scene_data.scene,
+                                                               scene_data.camera))
 
 
 def test_material_panel_draws_apply_revert_and_node_count(gl):

@@ -14,14 +14,12 @@ from pathlib import Path
 
 import bpy
 
+from ...node_groups.parameters import SHADING_MODES
 from ..reporting import send_notes
 from . import from_principled, interrupt, pbr, plan, state
 from .plan import CompareError, Options
 from .session import Session
 
-_SHADING_ITEMS = [("FLAT", "Flat", "GL_FLAT: one colour per face"),
-                  ("GOURAUD", "Gouraud", "GL_SMOOTH: lit per vertex, interpolated"),
-                  ("PHONG", "Phong", "Lit per pixel")]
 _SPECULAR_ITEMS = [("BLINN", "Blinn", "GL's half-vector specular"),
                    ("PHONG", "Phong", "Mirror-vector specular")]
 _ENGINE_ITEMS = [("CYCLES", "Cycles", "Path traced: the reference, the sample ladder and the "
@@ -80,7 +78,7 @@ class GL_LIGHTING_OT_compare(bpy.types.Operator):
         name="Engines", items=_ENGINE_ITEMS, options={"ENUM_FLAG"}, default={"CYCLES"},
         description="Engines to render with (Cycles is needed for the reference)")
     shadings: bpy.props.EnumProperty(
-        name="Shading", items=_SHADING_ITEMS, options={"ENUM_FLAG"},
+        name="Shading", items=SHADING_MODES, options={"ENUM_FLAG"},
         default={"FLAT", "GOURAUD", "PHONG"}, description="GL shading modes to render")
     specular_models: bpy.props.EnumProperty(
         name="Specular", items=_SPECULAR_ITEMS, options={"ENUM_FLAG"},

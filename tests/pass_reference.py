@@ -1,0 +1,34 @@
+"""The float64 reference at every covered pixel of an exact render, for surfaces the test
+has no analytic form of (curves, text, NURBS, metaballs, instances).
+
+With two-sided lighting GL lights a back face with its normal reversed (ES 1.1 §2.12.1),
+which is the normal facing the viewer: exactly what Cycles' Normal pass holds on either
+side. So the reference needs no outward normal: shade(P, N_pass) as a front face.
+"""
+
+from __future__ import annotations
+
+import exact_render
+import gl_reference as ref
+import numpy as np
+from scenes import GLScene, _jump_edges
+
+
+def compare_by_passes(gls: GLScene, render: exact_render.Render, material: str,
+                      mask: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(|rendered − reference| per compared pixel, the compared mask): covered pixels (of
+    ``mask``) lit with ``material``, away from colour discontinuities."""
+    assert gls.settings.get("two_sided"), "the pass normal is the lit one only two-sided"
+    lights, materials, scene = gls.reference_dicts()
+    selected = render.covered if mask is None else render.covered & mask
+    p, n = render.position[selected], render.normal[selected]
+    camera = gls.scene.camera.matrix_world
+    front = np.zeros(len(p), dtype=bool)
+    expected = ref.shade(p, n, front, eye=np.array(camera.translation),
+                         view_axis=np.array(camera.col[2][:3]), lights=lights,
+                         material=materials[material], scene=scene)
+    edge = _jump_edges(p, n, front, lights, materials[material], scene)
+    compared = np.zeros_like(selected)
+    compared[selected] = ~edge
+    error = np.abs(render.color[selected] - expected).max(axis=1)
+    return error[~edge], compared
