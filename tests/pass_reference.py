@@ -1,5 +1,6 @@
 """The float64 reference at every covered pixel of an exact render, for surfaces the test
-has no analytic form of (curves, text, NURBS, metaballs, instances).
+has no analytic form of (curves, text, NURBS, metaballs, instances), and at the corners of
+an object lit per vertex.
 
 With two-sided lighting GL lights a back face with its normal reversed (ES 1.1 §2.12.1),
 which is the normal facing the viewer: exactly what Cycles' Normal pass holds on either
@@ -8,6 +9,7 @@ side. So the reference needs no outward normal: shade(P, N_pass) as a front face
 
 from __future__ import annotations
 
+import bpy
 import exact_render
 import gl_reference as ref
 import numpy as np
@@ -32,3 +34,25 @@ def compare_by_passes(gls: GLScene, render: exact_render.Render, material: str,
     compared[selected] = ~edge
     error = np.abs(render.color[selected] - expected).max(axis=1)
     return error[~edge], compared
+
+
+def corner_reference(gls: GLScene, obj: bpy.types.Object, material: str
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """(stored GOURAUD colour, reference) at every face corner of ``obj``'s evaluated mesh,
+    lit as a front face with its corner normal."""
+    mesh = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh()
+    vertices = np.array([v.co for v in mesh.vertices])[[c.vertex_index for c in mesh.loops]]
+    normals = np.array([c.vector for c in mesh.corner_normals])
+    m = np.array(obj.matrix_world)
+    points = vertices @ m[:3, :3].T + m[:3, 3]
+    normals = normals @ np.linalg.inv(m[:3, :3])  # inverse transpose, row vectors
+    lights, materials, scene = gls.reference_dicts()
+    camera = gls.scene.camera.matrix_world
+    expected = ref.shade(points, normals, np.zeros(len(points), dtype=bool),
+                         eye=np.array(camera.translation), view_axis=np.array(camera.col[2][:3]),
+                         lights=lights, material=materials[material], scene=scene)
+    attribute = mesh.attributes["gl_lighting_color"]
+    assert attribute.domain == "CORNER"
+    got = np.zeros(len(attribute.data) * 4, dtype=np.float32)
+    attribute.data.foreach_get("color", got)
+    return got.reshape(-1, 4)[:, :3].astype(np.float64), expected

@@ -8,10 +8,9 @@ from __future__ import annotations
 import math
 
 import bpy
-import gl_reference as ref
 import numpy as np
 import pytest
-from pass_reference import compare_by_passes
+from pass_reference import compare_by_passes, corner_reference
 from scenes import GLScene
 
 PIXEL_TOLERANCE = 1e-4
@@ -102,25 +101,6 @@ def test_every_surface_type_gets_the_phong_look_like_a_mesh(gl):
         assert render.color[compared].std() > 0.02  # lit, not flat or black
 
 
-def _corner_reference(gls: GLScene, obj: bpy.types.Object, material: str):
-    mesh = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh()
-    vertices = np.array([v.co for v in mesh.vertices])[[c.vertex_index for c in mesh.loops]]
-    normals = np.array([c.vector for c in mesh.corner_normals])
-    m = np.array(obj.matrix_world)
-    points = vertices @ m[:3, :3].T + m[:3, 3]
-    normals = normals @ np.linalg.inv(m[:3, :3])
-    lights, all_materials, scene = gls.reference_dicts()
-    camera = gls.scene.camera.matrix_world
-    expected = ref.shade(points, normals, np.zeros(len(points), dtype=bool),
-                         eye=np.array(camera.translation), view_axis=np.array(camera.col[2][:3]),
-                         lights=lights, material=all_materials[material], scene=scene)
-    attribute = mesh.attributes["gl_lighting_color"]
-    got = np.zeros(len(attribute.data) * 4, dtype=np.float32)
-    attribute.data.foreach_get("color", got)
-    assert attribute.domain == "CORNER"
-    return got.reshape(-1, 4)[:, :3].astype(np.float64), expected
-
-
 @pytest.mark.parametrize("shared", [False, True], ids=["own materials", "one material"])
 def test_gouraud_lights_curves_and_text_per_vertex_the_rest_per_pixel(gl, shared):
     gls, objects, materials = _scene("GOURAUD", shared)
@@ -130,7 +110,7 @@ def test_gouraud_lights_curves_and_text_per_vertex_the_rest_per_pixel(gl, shared
     assert "'Surface'" in notes[0] and "'Metaball'" in notes[0], notes
     assert "'Curve'" not in notes[0] and "'Text'" not in notes[0], notes
     for name in ("Curve", "Text"):
-        got, expected = _corner_reference(gls, objects[name], materials[name].name)
+        got, expected = corner_reference(gls, objects[name], materials[name].name)
         assert np.abs(got - expected).max() <= CORNER_TOLERANCE, name
         assert np.ptp(expected, axis=0).max() > 0.1  # per-vertex colours differ
     render = gls.render()
