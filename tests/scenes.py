@@ -149,10 +149,12 @@ class Compared:
 
 
 class GLScene:
-    """The current (empty) Blender scene, set up for exact renders, with recorded GL values."""
+    """The current (empty) Blender scene, or ``scene``, set up for exact renders, with
+    recorded GL values."""
 
-    def __init__(self, width: int = 80, height: int = 60) -> None:
-        self.scene = bpy.context.scene
+    def __init__(self, width: int = 80, height: int = 60,
+                 scene: bpy.types.Scene | None = None) -> None:
+        self.scene = scene or bpy.context.scene
         exact_render.set_up_exact_cycles(self.scene, width, height)
         self.settings: dict[str, Any] = {}
         self.materials: dict[str, dict[str, Any]] = {}
@@ -346,7 +348,7 @@ class GLScene:
         bpy.context.view_layer.update()
 
     def render(self) -> exact_render.Render:
-        bpy.context.view_layer.update()
+        self.scene.view_layers[0].update()  # matrix_world of its objects, for the parts
         return exact_render.render(self.scene, Path(_RENDER_DIR.name) / "render.exr")
 
     def reference_dicts(self, **scene_overrides: Any):
