@@ -229,7 +229,7 @@ def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
     remove_unused_groups()
 
 
-def _with_users_elsewhere(materials: list[bpy.types.Material],
+def with_users_elsewhere(materials: list[bpy.types.Material],
                           objects: list[bpy.types.Object]) -> set[str]:
     """Materials also used by objects that do not get the look (they keep the user's
     shader)."""
@@ -253,7 +253,7 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
     planned = plan(scene, reading, materials, objects, shadings)
     features = {name: material_features for name, (material_features, _) in planned.items()}
     users = _users(objects)
-    shared = _with_users_elsewhere(materials, objects)
+    shared = with_users_elsewhere(materials, objects)
     models: dict[object, bpy.types.NodeTree] = {}
     attribute_group = None
     for material in materials:

@@ -148,20 +148,20 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
     tree = material.node_tree
     nodes = owned_nodes(tree)
     x = max((n.location.x for n in tree.nodes if TAG not in n), default=0.0) + 300.0
-    group = _sync_role(tree, nodes, ROLE_GROUP, "ShaderNodeGroup", model_group is not None,
-                       (x, 300.0))
-    vertex = _sync_role(tree, nodes, ROLE_VERTEX, "ShaderNodeGroup", vertex_group is not None,
-                        (x, 500.0))
-    choice = _sync_role(tree, nodes, ROLE_CHOICE, "ShaderNodeMix",
-                        group is not None and vertex is not None, (x + 250.0, 450.0))
+    # The group node holds the only tree the material needs (so switching the shading keeps
+    # the node); the per-vertex colour gets its own node only where both are needed.
+    both = model_group is not None and vertex_group is not None
+    group = _sync_role(tree, nodes, ROLE_GROUP, "ShaderNodeGroup", True, (x, 300.0))
+    vertex = _sync_role(tree, nodes, ROLE_VERTEX, "ShaderNodeGroup", both, (x, 500.0))
+    choice = _sync_role(tree, nodes, ROLE_CHOICE, "ShaderNodeMix", both, (x + 250.0, 450.0))
     emission = _sync_role(tree, nodes, ROLE_EMISSION, "ShaderNodeEmission", True,
                           (x + 500.0, 300.0))
     output = _sync_role(tree, nodes, ROLE_OUTPUT, "ShaderNodeOutputMaterial", True,
                         (x + 1000.0, 300.0))
     own = _own_output(tree, material[BACKUP]) if keep_own else None
-    linked = {name: own.inputs[name].links[0].from_socket for name in
-              ("Surface", "Volume", "Displacement")
-              if own is not None and own.inputs[name].is_linked} if own else {}
+    linked = {name: own.inputs[name].links[0].from_socket
+              for name in ("Surface", "Volume", "Displacement")
+              if own.inputs[name].is_linked} if own is not None else {}
     flag = _sync_role(tree, nodes, ROLE_FLAG, "ShaderNodeAttribute", own is not None,
                       (x + 500.0, 600.0))
     roles = ((ROLE_OWN_SURFACE, "ShaderNodeMixShader", "Surface"),
@@ -172,11 +172,12 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
                               (x + 750.0, 300.0 - 200.0 * i))
              for i, (role, bl_idname, name) in enumerate(roles)}
 
-    if group is not None:
-        _remove_owned_drivers(tree, (group,))
-        if group.node_tree is not model_group:
-            group.node_tree = model_group
-        group.width = 200.0
+    _remove_owned_drivers(tree, (group,))
+    primary = model_group or vertex_group
+    if group.node_tree is not primary:
+        group.node_tree = primary
+    group.width = 200.0
+    if model_group is not None:
         for socket in group.inputs:
             parameter = _PARAMS[socket.name]
             key = parameter.key
@@ -196,7 +197,7 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
         tree.links.new(vertex.outputs[COLOR], by_id["B_Color"])
         color = next(s for s in choice.outputs if s.identifier == "Result_Color")
     else:
-        color = (group or vertex).outputs[COLOR]
+        color = group.outputs[COLOR]
     tree.links.new(color, emission.inputs["Color"])
     emission.inputs["Strength"].default_value = 1.0
     if own is None:

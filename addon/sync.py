@@ -28,7 +28,8 @@ def signature(scene: bpy.types.Scene) -> object:
     planned = look.plan(scene, reading, materials, objects, shadings)
     return (reading.features, tuple((s.object.name, s.mode) for s in reading.sources),
             scene.camera.name if scene.camera else None, tuple(sorted(shadings.items())),
-            tuple(sorted(planned.items())))
+            tuple(sorted(planned.items())),
+            tuple(sorted(look.with_users_elsewhere(materials, objects))))
 
 
 def remember(scene: bpy.types.Scene) -> None:

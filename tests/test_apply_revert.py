@@ -39,9 +39,7 @@ def owned(material) -> list[bpy.types.Node]:
 def assert_applied(material) -> None:
     assert BACKUP in material, f"{material.name} was not given the GL look"
     roles = sorted(n[TAG] for n in owned(material))
-    # lit per pixel (the model group) or per vertex (the stored colour), not both here
-    assert roles in (["emission", "model", "output"], ["emission", "output", "vertex"]), \
-        (material.name, roles)
+    assert roles == ["emission", "model", "output"], (material.name, roles)
     outputs = [n for n in material.node_tree.nodes
                if n.bl_idname == "ShaderNodeOutputMaterial" and n.is_active_output]
     assert [n[TAG] for n in outputs if TAG in n] == ["output"]

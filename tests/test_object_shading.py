@@ -165,3 +165,22 @@ def test_apply_to_selected_never_changes_an_unselected_object(gl):
     back = gls.render()
     assert np.abs(back.color - own.color).max() <= 1e-6
     assert "gl_lighting_look" not in plane.obj and "gl_lighting_look" not in sphere.obj
+
+
+def test_an_object_given_the_material_later_renders_its_own_shader_not_black(gl):
+    """All users of the material are Gouraud (no per-pixel tree in it); a new object gets
+    the material after Apply: the live update gives it the user's shader."""
+    gls, material, plane, sphere = _scene()
+    gls.scene.gl_lighting.shading = "GOURAUD"
+    _own_shader(material)
+    own = gls.render()
+    slot = sphere.obj.material_slots[0]
+    slot.link, slot.material = "OBJECT", None  # not a user while the look is applied
+    _select_only(plane.obj)
+    assert bpy.ops.gl_lighting.apply(selected_only=True) == {"FINISHED"}
+    slot.material = material
+    bpy.context.view_layer.update()
+    render = gls.render()
+    pixels = _pixels(sphere, render)
+    assert pixels.sum() > 200
+    assert np.abs(render.color[pixels] - own.color[pixels]).max() <= 1e-6
