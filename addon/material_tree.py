@@ -11,7 +11,7 @@ The look is per object: an object carries it when its ``gl_lighting_look`` custo
 is 1 (read by an Attribute node of type Object). Where the material also has users without
 the look, their pixels keep the user's own surface, volume and displacement. Where some
 users are lit per vertex and others per pixel, the pixel takes the per-vertex colour where
-the geometry carries it (``vertex_model.LIT_PER_VERTEX``), else the per-pixel model.
+the geometry carries it (``geometry_model.LIT_PER_VERTEX``), else the per-pixel model.
 """
 
 from __future__ import annotations
@@ -19,9 +19,9 @@ from __future__ import annotations
 import bpy
 
 from ..node_groups.drivers import Var, drive, prop_path
-from ..node_groups.parameters import MATERIAL_PARAMETERS
+from ..node_groups.equation.parameters import MATERIAL_PARAMETERS
+from ..node_groups.geometry_model import LIT_PER_VERTEX
 from ..node_groups.shader_model import COLOR, evaluated_node_count
-from ..node_groups.vertex_model import LIT_PER_VERTEX
 from . import storage
 
 TAG = "gl_lighting"  # custom property on the nodes this add-on owns
