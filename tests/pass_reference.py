@@ -1,6 +1,6 @@
 """The float64 reference at every covered pixel of an exact render, for surfaces the test
 has no analytic form of (curves, text, NURBS, metaballs, instances), and at the corners of
-an object lit per vertex.
+an object lit per vertex or face.
 
 With two-sided lighting GL lights a back face with its normal reversed (ES 1.1 §2.12.1),
 which is the normal facing the viewer: exactly what Cycles' Normal pass holds on either
@@ -36,23 +36,39 @@ def compare_by_passes(gls: GLScene, render: exact_render.Render, material: str,
     return error[~edge], compared
 
 
-def corner_reference(gls: GLScene, obj: bpy.types.Object, material: str
-                     ) -> tuple[np.ndarray, np.ndarray]:
-    """(stored GOURAUD colour, reference) at every face corner of ``obj``'s evaluated mesh,
-    lit as a front face with its corner normal."""
+def _stored(mesh, domain: str) -> np.ndarray:
+    attribute = mesh.attributes["gl_lighting_color"]
+    assert attribute.domain == domain
+    got = np.zeros(len(attribute.data) * 4, dtype=np.float32)
+    attribute.data.foreach_get("color", got)
+    return got.reshape(-1, 4)[:, :3].astype(np.float64)
+
+
+def stored_and_reference(gls: GLScene, obj: bpy.types.Object, material: str, shading: str
+                         ) -> tuple[np.ndarray, np.ndarray]:
+    """(stored colour, reference) of ``obj``'s evaluated mesh lit as a front face: at every
+    face corner with its corner normal (GOURAUD), or at every face centre, the mean of its
+    corners, with the face normal (FLAT)."""
     mesh = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh()
-    vertices = np.array([v.co for v in mesh.vertices])[[c.vertex_index for c in mesh.loops]]
-    normals = np.array([c.vector for c in mesh.corner_normals])
+    vertices = np.array([v.co for v in mesh.vertices])
+    if shading == "GOURAUD":
+        points = vertices[[c.vertex_index for c in mesh.loops]]
+        normals = np.array([c.vector for c in mesh.corner_normals])
+    else:
+        points = np.array([vertices[list(p.vertices)].mean(axis=0) for p in mesh.polygons])
+        normals = np.array([p.normal for p in mesh.polygons])
     m = np.array(obj.matrix_world)
-    points = vertices @ m[:3, :3].T + m[:3, 3]
+    points = points @ m[:3, :3].T + m[:3, 3]
     normals = normals @ np.linalg.inv(m[:3, :3])  # inverse transpose, row vectors
     lights, materials, scene = gls.reference_dicts()
     camera = gls.scene.camera.matrix_world
     expected = ref.shade(points, normals, np.zeros(len(points), dtype=bool),
                          eye=np.array(camera.translation), view_axis=np.array(camera.col[2][:3]),
                          lights=lights, material=materials[material], scene=scene)
-    attribute = mesh.attributes["gl_lighting_color"]
-    assert attribute.domain == "CORNER"
-    got = np.zeros(len(attribute.data) * 4, dtype=np.float32)
-    attribute.data.foreach_get("color", got)
-    return got.reshape(-1, 4)[:, :3].astype(np.float64), expected
+    return _stored(mesh, "CORNER" if shading == "GOURAUD" else "FACE"), expected
+
+
+def corner_reference(gls: GLScene, obj: bpy.types.Object, material: str
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """(stored GOURAUD colour, reference) at every face corner of ``obj``."""
+    return stored_and_reference(gls, obj, material, "GOURAUD")

@@ -10,11 +10,14 @@ import math
 import bpy
 import numpy as np
 import pytest
-from pass_reference import compare_by_passes, corner_reference
+from pass_reference import compare_by_passes, stored_and_reference
 from scenes import GLScene
 
 PIXEL_TOLERANCE = 1e-4
 CORNER_TOLERANCE = 1e-5
+# A glyph's faces are n-gons of dozens of corners; Geometry Nodes lights each at the float32
+# mean of its corners with a float32 Newell normal (measured: 1.2e-5 off on one face of "G").
+NGON_TOLERANCE = 2e-5
 SLOTS = {"Curve": -4.5, "Text": -1.5, "Surface": 1.5, "Metaball": 4.5}  # object: world x
 
 
@@ -101,18 +104,22 @@ def test_every_surface_type_gets_the_phong_look_like_a_mesh(gl):
         assert render.color[compared].std() > 0.02  # lit, not flat or black
 
 
-@pytest.mark.parametrize("shared", [False, True], ids=["own materials", "one material"])
-def test_gouraud_lights_curves_and_text_per_vertex_the_rest_per_pixel(gl, shared):
-    gls, objects, materials = _scene("GOURAUD", shared)
+@pytest.mark.parametrize(("shading", "shared"), [("GOURAUD", False), ("GOURAUD", True),
+                                                 ("FLAT", True)])
+def test_flat_and_gouraud_light_curves_and_text_per_vertex_the_rest_per_pixel(gl, shading,
+                                                                               shared):
+    gls, objects, materials = _scene(shading, shared)
     report = _apply(gls)
     notes = [w for w in report.warnings if "per pixel" in w]
     assert len(notes) == 1, report.warnings  # said once, naming both
     assert "'Surface'" in notes[0] and "'Metaball'" in notes[0], notes
     assert "'Curve'" not in notes[0] and "'Text'" not in notes[0], notes
     for name in ("Curve", "Text"):
-        got, expected = corner_reference(gls, objects[name], materials[name].name)
-        assert np.abs(got - expected).max() <= CORNER_TOLERANCE, name
-        assert np.ptp(expected, axis=0).max() > 0.1  # per-vertex colours differ
+        got, expected = stored_and_reference(gls, objects[name], materials[name].name,
+                                             shading)
+        tolerance = NGON_TOLERANCE if (shading, name) == ("FLAT", "Text") else CORNER_TOLERANCE
+        assert np.abs(got - expected).max() <= tolerance, name
+        assert np.ptp(expected, axis=0).max() > 0.1  # per-vertex/face colours differ
     render = gls.render()
     for name in ("Surface", "Metaball"):  # never black: the per-pixel model where no colour
         error, compared = compare_by_passes(gls, render, materials[name].name,
