@@ -313,6 +313,7 @@ def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = N
     if not materials:
         raise LookError("Nothing to light: " + ("; ".join(report.skipped) or
                                                 "the scene has no objects with a surface"))
+    _note_other_scenes(scene, lit, report)
     earlier_materials, earlier = applied_objects(scene)
     materials += [m for m in earlier_materials if m not in materials]
     lit_pointers = {o.as_pointer() for o in lit}
@@ -320,6 +321,20 @@ def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = N
            report)
     scene.gl_lighting.is_applied = True
     return report
+
+
+def _note_other_scenes(scene: bpy.types.Scene, objects: list[bpy.types.Object],
+                       report: Report) -> None:
+    """An object is one object in every scene it is linked into: its look (and the lights
+    that light it) is this scene's there too. Said once, naming them."""
+    elsewhere = []
+    for obj in objects:
+        others = [f"'{s.name}'" for s in obj.users_scene if s != scene]
+        if others:
+            elsewhere.append(f"'{obj.name}' (also in {', '.join(others)})")
+    if elsewhere:
+        report.warnings.append("GL Lighting: these objects show this scene's look, lit by its "
+                               "lights, in their other scenes too: " + ", ".join(elsewhere))
 
 
 def applied_objects(scene: bpy.types.Scene) -> tuple[list[bpy.types.Material],

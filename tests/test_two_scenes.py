@@ -91,3 +91,13 @@ def test_applying_in_a_second_scene_takes_only_its_own_materials(gl):
     assert reverted.materials == ["Own"]
     assert look.applied_objects(a.scene)[0] == [shared]
     assert _max_error(a) <= TOLERANCE
+
+
+def test_an_object_in_both_scenes_is_named_when_applied(gl):
+    look = gl.addon.look
+    a, b, shared = _two_scenes()
+    b.scene.collection.objects.link(a.scene.objects["Sphere Scene"])
+    report = look.apply(a.scene)
+    notes = [w for w in report.warnings if "other scenes" in w]
+    assert len(notes) == 1 and "'Sphere Scene' (also in 'B')" in notes[0], report.warnings
+    assert "'Sphere B'" not in notes[0]
