@@ -24,7 +24,7 @@ from ..node_groups.geometry_model import (
 )
 from ..node_groups.shader_model import MODEL_PREFIX, build_model_group
 from ..node_groups.sources import LIGHT_PREFIX, SCENE_PREFIX
-from . import culling, material_tree, scene_reader, storage, vertex_shading
+from . import culling, eevee_normals, material_tree, scene_reader, storage, vertex_shading
 
 
 class LookError(Exception):
@@ -143,12 +143,6 @@ def object_shadings(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object]
                 shading = "PHONG"
         shadings[obj.name_full] = shading
     return shadings, reasons
-
-
-def check_scene(scene: bpy.types.Scene) -> None:
-    if scene.camera is None and not scene.gl_lighting.local_viewer:
-        raise LookError("The scene has no camera, which the non-local viewer needs (GL's "
-                        "eye direction): add a camera or turn on Local Viewer")
 
 
 CREATED = "gl_lighting_created"  # custom property: the GL values apply created on this ID
@@ -306,7 +300,6 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
 def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None) -> Report:
     """Give the objects (default: every object of the scene) the GL look; objects that have
     it already keep it (Apply to Selected adds to them)."""
-    check_scene(scene)
     report = Report()
     candidates = scene_reader.scene_objects(scene) if objects is None else objects
     materials, lit = _collect(scene, candidates, report)
@@ -319,6 +312,7 @@ def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = N
     lit_pointers = {o.as_pointer() for o in lit}
     _build(scene, materials, lit + [o for o in earlier if o.as_pointer() not in lit_pointers],
            report)
+    eevee_normals.turn_on(scene)
     scene.gl_lighting.is_applied = True
     return report
 
@@ -364,7 +358,6 @@ def update(scene: bpy.types.Scene) -> Report:
     report = Report()
     materials, objects = applied_objects(scene)
     if materials:
-        check_scene(scene)
         _build(scene, materials, objects, report)
     return report
 
@@ -387,6 +380,7 @@ def revert(scene: bpy.types.Scene) -> Report:
     scene.gl_lighting.is_applied = False
     remove_unused_groups()
     _remove_created_values(scene)
+    eevee_normals.restore(scene)
     return report
 
 

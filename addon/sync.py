@@ -21,8 +21,7 @@ _signatures: dict[int, object] = {}
 _failures: dict[int, str] = {}  # the last rebuild that failed, per scene, until one succeeds
 _busy = False
 # Updates of these data-block types can change which terms a scene needs.
-_STRUCTURAL = (bpy.types.Light, bpy.types.Material, bpy.types.Scene, bpy.types.Collection,
-               bpy.types.Camera)
+_STRUCTURAL = (bpy.types.Light, bpy.types.Material, bpy.types.Scene, bpy.types.Collection)
 
 
 def signature(scene: bpy.types.Scene) -> object:
@@ -31,7 +30,7 @@ def signature(scene: bpy.types.Scene) -> object:
     shadings, _ = look.object_shadings(scene, objects)
     planned = look.plan(scene, reading, materials, objects, shadings)
     return (reading.features, tuple((s.object.name, s.mode) for s in reading.sources),
-            scene.camera.name if scene.camera else None, tuple(sorted(shadings.items())),
+            tuple(sorted(shadings.items())),
             tuple(sorted(planned.items())),
             tuple(sorted(look.with_users_elsewhere(materials, objects))))
 
