@@ -200,7 +200,8 @@ def _culled(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
     """The lights the look left out of ``material``'s tree, with their contribution bounds."""
     _, objects = look.applied_objects(scene)
     users = [o for o in objects if any(s.material == material for s in o.material_slots)]
-    dropped = look.plan(scene, reading, [material], users)[material.name_full][1]
+    shadings, _ = look.object_shadings(scene, users)
+    dropped = look.plan(scene, reading, [material], users, shadings)[material.name_full][1]
     sphere = culling.world_sphere(users) if dropped else None
     return {i: culling.contribution_bound(reading.sources[i], material, *sphere)
             for i in sorted(dropped)} if sphere else {}

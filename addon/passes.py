@@ -38,9 +38,8 @@ def remove(scene: bpy.types.Scene) -> None:
 
 def update(scene: bpy.types.Scene, applied: bool) -> None:
     """The AOVs as the scene's settings want them: there while the look is applied with
-    term passes under Phong shading (the only mode that writes them), gone otherwise."""
-    settings = scene.gl_lighting
-    if applied and settings.term_passes and settings.shading == "PHONG":
+    term passes, gone otherwise."""
+    if applied and scene.gl_lighting.term_passes:
         add(scene)
     else:
         remove(scene)

@@ -27,10 +27,12 @@ _STRUCTURAL = (bpy.types.Light, bpy.types.Material, bpy.types.Scene, bpy.types.C
 def signature(scene: bpy.types.Scene) -> object:
     reading = scene_reader.read_scene(scene)
     materials, objects = look.applied_objects(scene)
-    planned = look.plan(scene, reading, materials, objects)
+    shadings, _ = look.object_shadings(scene, objects)
+    planned = look.plan(scene, reading, materials, objects, shadings)
     return (reading.features, tuple((s.object.name, s.mode) for s in reading.sources),
-            scene.gl_lighting.shading, scene.gl_lighting.term_passes,
-            tuple(sorted(planned.items())))
+            tuple(sorted(shadings.items())), scene.gl_lighting.term_passes,
+            tuple(sorted(planned.items())),
+            tuple(sorted(look.with_users_elsewhere(materials, objects))))
 
 
 def remember(scene: bpy.types.Scene) -> None:

@@ -196,13 +196,12 @@ def test_passes_off_leave_the_tree_as_without_them(gl):
     assert sorted(g.name for g in bpy.data.node_groups) == groups
 
 
-def test_passes_under_vertex_shading_are_left_out_with_a_warning(gl):
+def test_objects_lit_per_vertex_write_no_passes(gl):
     s = _simple_scene()
     s.scene.gl_lighting.term_passes = True
     s.scene.gl_lighting.shading = "GOURAUD"
     s.apply()
-    assert not any(aov.name in PASSES.values() for aov in s.scene.view_layers[0].aovs)
+    assert {aov.name for aov in s.scene.view_layers[0].aovs} == set(PASSES.values())
     assert _aov_nodes(bpy.data.materials["Mat"]) == []
     s.scene.gl_lighting.shading = "PHONG"
-    assert {aov.name for aov in s.scene.view_layers[0].aovs} == set(PASSES.values())
     assert _aov_nodes(bpy.data.materials["Mat"]) == sorted(PASSES.values())
