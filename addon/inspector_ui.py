@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import bpy
 
-from . import checks, inspector
+from . import checks, inspector, look
 
 
 def _rgb(values) -> str:
@@ -40,7 +40,8 @@ class GL_LIGHTING_OT_inspect(bpy.types.Operator):
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
         inspector.store(scene, result)
-        shading = scene.gl_lighting.shading
+        obj = context.active_object
+        shading = look.object_shadings(scene, [obj])[0][obj.name_full]
         if shading != "PHONG":
             self.report({"WARNING"}, f"{shading.title()} shading renders colours lit at the "
                                      "vertices or faces; this is the equation at the point")

@@ -245,6 +245,19 @@ def test_bad_input_is_refused_clearly(gl):
     assert KEY in s.scene
 
 
+def test_inspect_under_gouraud_shading_explains_the_point_and_warns(gl, capfd):
+    s = _scene(False, "BLINN")
+    s.parts[0].obj.gl_lighting.shading = "GOURAUD"
+    bpy.context.view_layer.objects.active = s.parts[0].obj
+    s.scene.cursor.location = (0.3, -1.0, 0.2)
+    capfd.readouterr()
+    assert bpy.ops.gl_lighting.inspect() == {"FINISHED"}
+    assert "Gouraud shading renders colours lit at the vertices" in capfd.readouterr().out
+    result = json.loads(s.scene[KEY])
+    expected = _reference(s, result["point"], result["normal"])
+    assert np.abs(np.array(result["color"]) - expected).max() < 1e-5
+
+
 def test_inspect_defaults_to_the_3d_cursor_and_follows_modifiers(gl):
     s = _scene(False, "BLINN")
     ball = s.parts[0].obj
