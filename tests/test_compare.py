@@ -341,12 +341,20 @@ def test_failure_midway_keeps_the_finished_files_and_restores(gl, tmp_path, monk
     assert (tmp_path / "sheet.png").is_file() and (tmp_path / "report.html").is_file()
 
 
-@pytest.mark.parametrize("how", ["signal", "exception"])
-def test_ctrl_c_stops_after_the_current_render_and_restores(gl, tmp_path, monkeypatch, how):
-    """A real SIGINT during a render (which Cycles' callback would swallow) stops the loop
-    once that render is written; a KeyboardInterrupt in our own code does too."""
-    scene = glossy_scene()
-    before = dump()
+@pytest.fixture
+def sigint_disposition(request):
+    """Run the test with SIGINT set to ``request.param`` (Python's handler unless told), and
+    put back whatever the process inherited: ``./dev.sh test &``, nohup jobs and some CI
+    runners start with SIGINT ignored, and the test must not depend on that."""
+    wanted = getattr(request, "param", signal.default_int_handler)
+    previous = signal.signal(signal.SIGINT, wanted)
+    yield wanted
+    signal.signal(signal.SIGINT, previous)
+
+
+def _sigint_during(monkeypatch, how: str = "signal") -> None:
+    """Interrupt while cycles-pbr-1 renders: a real SIGINT (which Cycles' callback would
+    swallow) or a KeyboardInterrupt raised in our own code after it is written."""
     render = _module("render")
     real = render.render_to_exr
 
@@ -360,6 +368,16 @@ def test_ctrl_c_stops_after_the_current_render_and_restores(gl, tmp_path, monkey
         return real(*args, **kwargs)
 
     monkeypatch.setattr(render, "render_to_exr", interrupted)
+
+
+@pytest.mark.parametrize("how", ["signal", "exception"])
+def test_ctrl_c_stops_after_the_current_render_and_restores(gl, tmp_path, monkeypatch, how,
+                                                            sigint_disposition):
+    """A real SIGINT during a render stops the loop once that render is written; a
+    KeyboardInterrupt in our own code does too."""
+    scene = glossy_scene()
+    before = dump()
+    _sigint_during(monkeypatch, how)
     result = bpy.ops.gl_lighting.compare(output_dir=str(tmp_path), size=48, samples="1 4",
                                          reference_samples=8)
     assert result == {"CANCELLED"}
@@ -372,6 +390,26 @@ def test_ctrl_c_stops_after_the_current_render_and_restores(gl, tmp_path, monkey
     assert not (tmp_path / "cycles-pbr-4.exr").exists()
     assert scene.gl_lighting.is_applied
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+@pytest.mark.parametrize("sigint_disposition", [signal.SIG_IGN], indirect=True)
+def test_ctrl_c_ignored_by_the_parent_stays_ignored(gl, tmp_path, monkeypatch,
+                                                    sigint_disposition):
+    """A process started with SIGINT ignored (a background job, nohup) was told by its parent
+    not to stop on it, as Python itself honours at start-up: the comparison runs to the end
+    and leaves the disposition as it found it."""
+    glossy_scene()
+    before = dump()
+    _sigint_during(monkeypatch)
+    result = bpy.ops.gl_lighting.compare(output_dir=str(tmp_path), size=48, samples="1",
+                                         reference_samples=4, shadings={"PHONG"},
+                                         specular_models={"BLINN"})
+    assert result == {"FINISHED"}
+    assert_restored(before, dump(), "the scene after an ignored Ctrl-C")
+    report = json.loads((tmp_path / "report.json").read_text(encoding="utf-8"))
+    assert report["status"] == "completed"
+    assert "cycles-gl-phong-blinn" in [r["name"] for r in report["renders"]]
+    assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
 
 
 def test_cancel_between_steps_restores(gl, tmp_path):
