@@ -129,7 +129,7 @@ def _select_by_material(tree: bpy.types.NodeTree, colors: list, x: float):
         return colors[0]
     switch = tree.nodes.new("GeometryNodeIndexSwitch")
     switch.data_type = "RGBA"
-    while len(switch.inputs) - 1 < len(colors):
+    while len(switch.index_switch_items) < len(colors):  # inputs also hold an empty extend socket
         switch.index_switch_items.new()
     index = tree.nodes.new("GeometryNodeInputMaterialIndex")
     tree.links.new(index.outputs[0], switch.inputs[0])

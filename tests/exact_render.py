@@ -9,7 +9,12 @@ pixel; that does not matter, the passes record where.)
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import os
+import sys
 import tempfile
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -83,11 +88,43 @@ def _pass(channels: dict[str, np.ndarray], name: str, components: str) -> np.nda
     return np.stack(found, axis=-1)
 
 
+SVM_OVERFLOW = "out of SVM stack space"
+
+
+@contextlib.contextmanager
+def refusing_svm_overflow() -> Iterator[None]:
+    """Fail if Cycles says a shader was too big for its SVM stack: it then renders that
+    material wrong without any other sign. Cycles prints it from C (stdout on 5.0, stderr on
+    4.2), so both file descriptors are read, and passed on."""
+    libc = ctypes.CDLL(None)
+    streams = (sys.stdout, sys.stderr)
+    with tempfile.TemporaryFile() as log:
+        for stream in streams:
+            stream.flush()
+        libc.fflush(None)
+        saved = [os.dup(fd) for fd in (1, 2)]
+        for fd in (1, 2):
+            os.dup2(log.fileno(), fd)
+        try:
+            yield
+        finally:
+            libc.fflush(None)
+            for fd, copy in zip((1, 2), saved, strict=True):
+                os.dup2(copy, fd)
+                os.close(copy)
+        log.seek(0)
+        text = log.read().decode(errors="replace")
+    sys.stdout.write(text)
+    overflows = [line for line in text.splitlines() if SVM_OVERFLOW in line]
+    assert not overflows, f"Cycles could not compile a shader: {overflows}"
+
+
 def render(scene: bpy.types.Scene, path: Path | None = None) -> Render:
     """Render the scene's camera view with Cycles and read the passes back."""
     path = path or Path(tempfile.mkdtemp()) / "render.exr"
     scene.render.filepath = str(path)
-    bpy.ops.render.render(write_still=True, scene=scene.name)
+    with refusing_svm_overflow():
+        bpy.ops.render.render(write_still=True, scene=scene.name)
     channels = read_exr(path)
     combined = _pass(channels, "Combined", "RGBA")
     return Render(color=combined[..., :3], alpha=combined[..., 3],
