@@ -82,6 +82,12 @@ def check_scene(scene: bpy.types.Scene) -> None:
     if scene.camera is None and not scene.gl_lighting.local_viewer:
         raise LookError("The scene has no camera, which the non-local viewer needs (GL's "
                         "eye direction): add a camera or turn on Local Viewer")
+    clashing = [tree.name for tree in bpy.data.node_groups
+                if tree.name.startswith(GL_GROUP_PREFIXES) and tree.library is None
+                and not interface.is_generated(tree)]
+    if clashing:
+        raise LookError(f"Node group(s) {', '.join(map(repr, clashing))} are named like GL "
+                        "Lighting's own groups but are not: rename them")
 
 
 CREATED = "gl_lighting_created"  # custom property: the GL values apply created on this ID
@@ -277,6 +283,6 @@ def remove_unused_groups() -> None:
         changed = False
         for tree in list(bpy.data.node_groups):
             if tree.name.startswith(GL_GROUP_PREFIXES) and tree.users == 0 \
-                    and tree.library is None:
+                    and tree.library is None and interface.is_generated(tree):
                 bpy.data.node_groups.remove(tree)
                 changed = True

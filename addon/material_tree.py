@@ -5,9 +5,13 @@ are added (the model group, an Emission shader, a Material Output made active), 
 outputs' targets are set to All so that ours wins (Blender prefers an output with the exact
 render target), and a record in ``material["gl_lighting_backup"]`` says what to restore.
 The record is a plain custom property, so it survives saving and works without the add-on.
+Our nodes carry the record's random token: a user's node with a ``gl_lighting`` property of
+its own is never taken for ours.
 """
 
 from __future__ import annotations
+
+import secrets
 
 import bpy
 
@@ -16,7 +20,8 @@ from ..node_groups.parameters import MATERIAL_PARAMETERS
 from ..node_groups.shader_model import COLOR, evaluated_node_count
 from . import storage
 
-TAG = "gl_lighting"  # custom property on the nodes this add-on owns
+TAG = "gl_lighting"  # custom property on the nodes this add-on owns: their role
+OWNER = "gl_lighting_owner"  # on the same nodes: the token of the material's record
 BACKUP = "gl_lighting_backup"
 ROLE_GROUP, ROLE_EMISSION, ROLE_OUTPUT = "model", "emission", "output"
 NODE_NAMES = {ROLE_GROUP: "GL Lighting", ROLE_EMISSION: "GL Lighting Emission",
@@ -33,8 +38,15 @@ def is_applied(material: bpy.types.Material) -> bool:
     return BACKUP in material
 
 
-def owned_nodes(tree: bpy.types.NodeTree) -> dict[str, bpy.types.Node]:
-    return {node[TAG]: node for node in tree.nodes if TAG in node}
+def is_owned(material: bpy.types.Material, node: bpy.types.Node) -> bool:
+    record = material.get(BACKUP)
+    token = record.get("owner") if record is not None else None
+    return token is not None and node.get(OWNER) == token and isinstance(node.get(TAG), str)
+
+
+def owned_nodes(material: bpy.types.Material) -> dict[str, bpy.types.Node]:
+    tree = material.node_tree
+    return {node[TAG]: node for node in tree.nodes if is_owned(material, node)} if tree else {}
 
 
 def check_editable(material: bpy.types.Material) -> None:
@@ -64,12 +76,13 @@ def _record(material: bpy.types.Material) -> None:
         "created_props": [p.key for p in MATERIAL_PARAMETERS if p.key not in material],
         "emission_sampling": (material.cycles.emission_sampling
                               if material.cycles.is_property_set("emission_sampling") else ""),
+        "owner": secrets.token_hex(8),
     }
 
 
-def _new_owned(tree: bpy.types.NodeTree, role: str, bl_idname: str) -> bpy.types.Node:
-    node = tree.nodes.new(bl_idname)
-    node[TAG] = role
+def _new_owned(material: bpy.types.Material, role: str, bl_idname: str) -> bpy.types.Node:
+    node = material.node_tree.nodes.new(bl_idname)
+    node[TAG], node[OWNER] = role, material[BACKUP]["owner"]
     node.name = node.label = NODE_NAMES[role]
     node.use_custom_color, node.color = True, NODE_COLOR
     return node
@@ -93,11 +106,14 @@ def apply(material: bpy.types.Material, model_group: bpy.types.NodeTree) -> None
     if not _uses_nodes(material):
         material.use_nodes = True
     tree = material.node_tree
-    nodes = owned_nodes(tree)
-    right = max((n.location.x for n in tree.nodes if TAG not in n), default=0.0) + 300.0
-    group = nodes.get(ROLE_GROUP) or _new_owned(tree, ROLE_GROUP, "ShaderNodeGroup")
-    emission = nodes.get(ROLE_EMISSION) or _new_owned(tree, ROLE_EMISSION, "ShaderNodeEmission")
-    output = nodes.get(ROLE_OUTPUT) or _new_owned(tree, ROLE_OUTPUT, "ShaderNodeOutputMaterial")
+    nodes = owned_nodes(material)
+    right = max((n.location.x for n in tree.nodes if not is_owned(material, n)),
+                default=0.0) + 300.0
+    group = nodes.get(ROLE_GROUP) or _new_owned(material, ROLE_GROUP, "ShaderNodeGroup")
+    emission = (nodes.get(ROLE_EMISSION)
+                or _new_owned(material, ROLE_EMISSION, "ShaderNodeEmission"))
+    output = (nodes.get(ROLE_OUTPUT)
+              or _new_owned(material, ROLE_OUTPUT, "ShaderNodeOutputMaterial"))
     if not nodes:
         for i, node in enumerate((group, emission, output)):
             node.location = (right + 250.0 * i, 300.0)
@@ -135,7 +151,7 @@ def revert(material: bpy.types.Material) -> None:
     check_editable(material)
     tree = material.node_tree
     if tree is not None:
-        nodes = list(owned_nodes(tree).values())
+        nodes = list(owned_nodes(material).values())
         _remove_owned_drivers(tree, nodes)
         for node in nodes:
             tree.nodes.remove(node)
@@ -171,5 +187,5 @@ def node_count(material: bpy.types.Material) -> int:
     tree = material.node_tree
     if tree is None or not is_applied(material):
         return 0
-    output = owned_nodes(tree).get(ROLE_OUTPUT)
+    output = owned_nodes(material).get(ROLE_OUTPUT)
     return evaluated_node_count(tree, output) if output is not None else 0

@@ -51,6 +51,16 @@ class GroupConflict(RuntimeError):
     """A data-block of the wanted name exists but is not a group this add-on can reuse."""
 
 
+# Every group this add-on builds carries this mark, so a user's group that happens to have
+# one of our names is never emptied, reused or deleted (a value no one types by accident).
+GENERATED_KEY = "gl_lighting_generated"
+GENERATED_MARK = "9f2c6e1a-gl-lighting-generated"
+
+
+def is_generated(tree: bpy.types.NodeTree) -> bool:
+    return tree.get(GENERATED_KEY) == GENERATED_MARK
+
+
 def _sockets(tree: bpy.types.NodeTree, in_out: str) -> list:
     return [item for item in tree.interface.items_tree
             if item.item_type == "SOCKET" and item.in_out == in_out]
@@ -92,12 +102,16 @@ def ensure_group(name: str, tree_type: str, inputs: list[SocketSpec],
     tree = bpy.data.node_groups.get(name)
     if tree is not None and (tree.bl_idname != tree_type or tree.library is not None):
         raise GroupConflict(f"'{name}' exists and is not an editable {tree_type}")
+    if tree is not None and not is_generated(tree):
+        raise GroupConflict(f"a node group called '{name}' exists and is not GL Lighting's: "
+                            "rename it to let GL Lighting build its own")
     if tree is not None and tree.users > 0:
         fresh = bpy.data.node_groups.new(name, tree_type)  # a temporary ".001" name
         _pending.append((tree, fresh, name))
         tree = fresh
     elif tree is None:
         tree = bpy.data.node_groups.new(name, tree_type)
+    tree[GENERATED_KEY] = GENERATED_MARK
     if not _matches(tree, inputs, outputs):
         tree.interface.clear()
         for in_out, specs in (("OUTPUT", outputs), ("INPUT", inputs)):

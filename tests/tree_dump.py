@@ -70,6 +70,11 @@ def _idprops(owner) -> dict:
         elif hasattr(value, "to_list"):
             value = value.to_list()
         result[key] = _plain_idprop(value)
+        if key == "gl_lighting_owner":  # a random token per Apply: only its presence counts
+            result[key] = "<token>"
+        elif key == "gl_lighting_backup" and isinstance(result[key], dict) \
+                and "owner" in result[key]:
+            result[key]["owner"] = "<token>"
     return result
 
 

@@ -27,7 +27,7 @@ def _active_output(material: bpy.types.Material) -> bpy.types.Node | None:
     applied, which made its own output active)."""
     tree = material.node_tree
     outputs = [n for n in tree.nodes if n.bl_idname == "ShaderNodeOutputMaterial"
-               and material_tree.TAG not in n and pbr.NODE_TAG not in n]
+               and not material_tree.is_owned(material, n) and pbr.NODE_TAG not in n]
     record = material.get(material_tree.BACKUP)
     if record is not None:
         names = list(record["active_outputs"])

@@ -155,7 +155,7 @@ def _own_material(material: bpy.types.Material, restorer: Restorer,
         notes.warnings.append(f"material '{material.name}' had no active output of its own "
                               "before the GL look: it renders black in the physically "
                               "based images")
-        owned = material_tree.owned_nodes(tree).get(material_tree.ROLE_OUTPUT)
+        owned = material_tree.owned_nodes(material).get(material_tree.ROLE_OUTPUT)
         if owned is not None:  # keep the GL look out of the physically based render
             silent = restorer.new_node(tree, "ShaderNodeOutputMaterial")
             silent[NODE_TAG] = True
