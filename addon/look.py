@@ -13,7 +13,7 @@ import bpy
 
 from ..node_groups import interface
 from ..node_groups.model import MaterialFeatures
-from ..node_groups.parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS
+from ..node_groups.parameters import LIGHT_PARAMETERS, MATERIAL_PARAMETERS, SCENE_PARAMETERS
 from ..node_groups.shader_model import MODEL_PREFIX, build_model_group
 from ..node_groups.sources import LIGHT_PREFIX, SCENE_PREFIX
 from ..node_groups.vertex_model import (
@@ -105,6 +105,17 @@ def _ensure_values(scene: bpy.types.Scene, reading: scene_reader.SceneReading) -
             id_[CREATED] = sorted({*id_.get(CREATED, ()), *created})
 
 
+def unreadable_values(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
+                      materials: list[bpy.types.Material]) -> list[str]:
+    """One message per GL custom property whose raw value is not of its type (edited by
+    hand or by a script): the look uses the default there (``drivers.drive_gl_value``)."""
+    owners = [(scene, SCENE_PARAMETERS)]
+    owners += [(source.object.data, LIGHT_PARAMETERS) for source in reading.sources]
+    owners += [(material, MATERIAL_PARAMETERS) for material in materials]
+    return [message for id_, parameters in owners for parameter in parameters
+            if (message := storage.problem(id_, parameter))]
+
+
 def _lights_of_other_applied_scenes(scene: bpy.types.Scene) -> set[int]:
     return {obj.data.as_pointer() for other in bpy.data.scenes
             if other != scene and other.gl_lighting.is_applied
@@ -121,8 +132,7 @@ def _remove_created_values(scene: bpy.types.Scene) -> None:
     for id_, parameters in owners:
         created = set(id_.get(CREATED, ()))
         for parameter in parameters:
-            if parameter.key in created and \
-                    storage.get_value(id_, parameter) == parameter.default:
+            if parameter.key in created and storage.is_default(id_, parameter):
                 id_.pop(parameter.key, None)
         id_.pop(CREATED, None)
 
@@ -163,7 +173,7 @@ def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
 def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
                 objects: list[bpy.types.Object], report: Report) -> None:
     reading = scene_reader.read_scene(scene)
-    report.warnings += reading.warnings
+    report.warnings += reading.warnings + unreadable_values(scene, reading, materials)
     _ensure_values(scene, reading)
     shading = scene.gl_lighting.shading
     cache: dict[str, bpy.types.NodeTree] = {}

@@ -15,7 +15,7 @@ import secrets
 
 import bpy
 
-from ..node_groups.drivers import Var, drive, prop_path
+from ..node_groups.drivers import drive_gl_value
 from ..node_groups.parameters import MATERIAL_PARAMETERS
 from ..node_groups.shader_model import COLOR, evaluated_node_count
 from . import storage
@@ -124,12 +124,11 @@ def apply(material: bpy.types.Material, model_group: bpy.types.NodeTree) -> None
     group.width = 200.0
     for socket in group.inputs:
         parameter = _PARAMS[socket.name]
-        key = parameter.key
         if parameter.is_color:
             for i in range(3):
-                drive(socket, "default_value", i, "v", [Var("v", material, prop_path(key, i))])
+                drive_gl_value(socket, "default_value", i, material, parameter, i)
         else:
-            drive(socket, "default_value", -1, "v", [Var("v", material, prop_path(key))])
+            drive_gl_value(socket, "default_value", -1, material, parameter)
     tree.links.new(group.outputs[COLOR], emission.inputs["Color"])
     emission.inputs["Strength"].default_value = 1.0
     tree.links.new(emission.outputs[0], output.inputs["Surface"])
@@ -176,8 +175,7 @@ def revert(material: bpy.types.Material) -> None:
         material.use_nodes = record["use_nodes"]
     # GL values that apply created go again unless the user has tuned them since.
     for parameter in MATERIAL_PARAMETERS:
-        if parameter.key in record["created_props"] and \
-                storage.get_value(material, parameter) == parameter.default:
+        if parameter.key in record["created_props"] and storage.is_default(material, parameter):
             material.pop(parameter.key, None)
     del material[BACKUP]
 

@@ -11,18 +11,37 @@ import math
 
 import bpy
 
-from ..node_groups.parameters import Parameter
+from ..node_groups.parameters import Parameter, raw_problem
 
 Value = float | tuple[float, float, float]
 
 
 def get_value(id_: bpy.types.ID, parameter: Parameter) -> Value:
+    """The value the look uses: the property clamped to its range (as the drivers clamp
+    it), or the default when there is none or it is not of the parameter's type."""
     raw = id_.get(parameter.key)
-    if raw is None:
+    if raw is None or raw_problem(parameter, raw):
         return parameter.default
-    if parameter.is_color:
-        return tuple(float(c) for c in raw)  # type: ignore[return-value]
-    return float(raw)
+    return validated(parameter, raw)
+
+
+def problem(id_: bpy.types.ID, parameter: Parameter) -> str | None:
+    """A message naming the property if its raw value cannot be read as the GL value."""
+    raw = id_.get(parameter.key)
+    reason = None if raw is None else raw_problem(parameter, raw)
+    if reason is None:
+        return None
+    shown = raw.to_dict() if hasattr(raw, "to_dict") else (
+        raw.to_list() if hasattr(raw, "to_list") else raw)
+    return (f"{id_.id_type.lower()} '{id_.name}': {parameter.key} = {shown!r} is "
+            f"{reason}: treated as its default {parameter.default}")
+
+
+def is_default(id_: bpy.types.ID, parameter: Parameter) -> bool:
+    """Whether the property holds exactly the default (a value of another type does not)."""
+    raw = id_.get(parameter.key)
+    return raw is not None and raw_problem(parameter, raw) is None and \
+        get_value(id_, parameter) == parameter.default
 
 
 def validated(parameter: Parameter, value) -> Value:

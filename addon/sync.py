@@ -27,7 +27,8 @@ def signature(scene: bpy.types.Scene) -> object:
     planned = look.plan(scene, reading, materials, objects)
     return (reading.features, tuple((s.object.name, s.mode) for s in reading.sources),
             scene.camera.name if scene.camera else None, scene.gl_lighting.shading,
-            tuple(sorted(planned.items())))
+            tuple(sorted(planned.items())), tuple(look.unreadable_values(scene, reading,
+                                                                         materials)))
 
 
 def remember(scene: bpy.types.Scene) -> None:

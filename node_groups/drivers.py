@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import bpy
 
+from .parameters import Parameter, raw_problem
+
 
 @dataclass(frozen=True)
 class Var:
@@ -53,6 +55,25 @@ def drive(owner: bpy.types.bpy_struct, prop: str, index: int, expression: str,
     while fcurve.keyframe_points:
         fcurve.keyframe_points.remove(fcurve.keyframe_points[0])
     return fcurve
+
+
+def drive_gl_value(owner: bpy.types.bpy_struct, prop: str, index: int, id_: bpy.types.ID,
+                   parameter: Parameter, component: int | None = None) -> None:
+    """Drive ``owner.prop[index]`` with the GL value ``id_["gl_<name>"]`` (one ``component``
+    of a colour), clamped to its range as the scripting API clamps (a raw infinity
+    saturates). A raw value of another type would give a failing driver, which writes 0:
+    the socket holds the default instead (the reader reports it, ``storage.problem``)."""
+    if raw_problem(parameter, id_.get(parameter.key, parameter.default)):
+        default = parameter.default
+        value = default[component] if isinstance(default, tuple) and component is not None \
+            else default
+        if index >= 0:
+            getattr(owner, prop)[index] = value
+        else:
+            setattr(owner, prop, value)
+        return
+    drive(owner, prop, index, f"min(max(v,{parameter.min!r}),{parameter.max!r})",
+          [Var("v", id_, prop_path(parameter.key, component))])
 
 
 def _id_type(id_: bpy.types.ID) -> str:

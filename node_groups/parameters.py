@@ -12,6 +12,7 @@ installed: drivers read them with native RNA paths such as ``["gl_diffuse"][0]``
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 
@@ -77,3 +78,18 @@ SCENE_PARAMETERS = (
 
 def by_name(parameters: tuple[Parameter, ...]) -> dict[str, Parameter]:
     return {p.name: p for p in parameters}
+
+
+def _is_number(value: object) -> bool:
+    return isinstance(value, (int, float)) and not math.isnan(value)
+
+
+def raw_problem(parameter: Parameter, raw: object) -> str | None:
+    """Why a raw custom-property value cannot be this GL value (a number; a colour: three
+    numbers), or None if it can. The add-on never stores such a value, but the properties
+    are public and artists edit them; the value then counts as its default."""
+    if parameter.is_color:
+        fits = (not isinstance(raw, (str, bytes)) and hasattr(raw, "__len__")
+                and len(raw) == 3 and all(_is_number(c) for c in raw))  # type: ignore[arg-type]
+        return None if fits else "not a colour of three numbers"
+    return None if _is_number(raw) else "not a number"

@@ -12,7 +12,7 @@ from typing import Literal
 
 import bpy
 
-from .drivers import Var, drive, prop_path
+from .drivers import Var, drive, drive_gl_value
 from .interface import SocketSpec, ensure_group, fit_name, group_io
 from .model import LIGHT_FIELDS, LightFeatures
 from .parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS, by_name
@@ -93,8 +93,7 @@ def _color_driver(source: LightSource, field: str, node: bpy.types.Node) -> None
                 expression = f"c*e*pow(2,x)/{scale!r}"
             drive(node.inputs[i], "default_value", -1, expression, variables)
         else:
-            drive(node.inputs[i], "default_value", -1, "v",
-                  [Var("v", light, prop_path(_LIGHT[field].key, i))])
+            drive_gl_value(node.inputs[i], "default_value", -1, light, _LIGHT[field], i)
 
 
 def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.types.NodeTree:
@@ -133,8 +132,7 @@ def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.
             if source.mode == "PHYSICAL":  # (0, 0, 1): the inverse-square law
                 node.outputs[0].default_value = 1.0
             else:
-                drive(node.outputs[0], "default_value", -1, "v",
-                      [Var("v", light, prop_path(_LIGHT[field].key))])
+                drive_gl_value(node.outputs[0], "default_value", -1, light, _LIGHT[field])
             tree.links.new(node.outputs[0], socket)
     return tree
 
@@ -151,9 +149,8 @@ def build_scene_group(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> b
     tree[OWNER_KEY] = scene.name
     _, group_out = group_io(tree, 200.0)
     ambient = _combine(tree, 0.0, "global ambient")
-    key = _SCENE["global_ambient"].key
     for i in range(3):
-        drive(ambient.inputs[i], "default_value", -1, "v", [Var("v", scene, prop_path(key, i))])
+        drive_gl_value(ambient.inputs[i], "default_value", -1, scene, _SCENE["global_ambient"], i)
     tree.links.new(ambient.outputs[0], group_out.inputs["global_ambient"])
     axis = _combine(tree, -160.0, "camera +Z axis (view vector)")
     if scene.camera is not None:

@@ -17,7 +17,7 @@ from typing import Literal
 import bpy
 
 from . import model
-from .drivers import Var, drive, prop_path
+from .drivers import drive_gl_value
 from .expr import VECTOR, Expr, input_, inputs_of, labelled, normalize
 from .interface import SocketSpec, ensure_group, final_name, group_io
 from .node_builder import connect, emit, set_socket_value
@@ -205,11 +205,9 @@ def build_object_group(slots: list[tuple[bpy.types.Material | None, bpy.types.No
                 set_socket_value(socket, parameter.default)
             elif parameter.is_color:
                 for i in range(3):
-                    drive(socket, "default_value", i, "v",
-                          [Var("v", material, prop_path(parameter.key, i))])
+                    drive_gl_value(socket, "default_value", i, material, parameter, i)
             else:
-                drive(socket, "default_value", -1, "v",
-                      [Var("v", material, prop_path(parameter.key))])
+                drive_gl_value(socket, "default_value", -1, material, parameter)
         for attribute in attributes:
             colors[attribute].append(node.outputs[attribute])
     geometry_socket = group_in.outputs["Geometry"]

@@ -430,9 +430,16 @@ def _random_value(rng: random.Random, parameter) -> float:
     return 10.0 ** rng.uniform(-8, math.log10(parameter.max))
 
 
+def _maybe_wrong_type(rng: random.Random, id_: bpy.types.ID, parameter) -> None:
+    """Now and then, the raw custom property overwritten with a value of another type."""
+    if rng.random() < 0.1:
+        id_[parameter.key] = WRONG_TYPES[rng.choice(list(WRONG_TYPES))](parameter)
+
+
 def test_fuzz_random_values_render_finite(gl, tmp_path):
-    """Random (seeded) values and switches through the Python API, random light types and
-    shading modes: every render is finite, and revert restores the user's file."""
+    """Random (seeded) values and switches through the Python API, now and then a raw
+    property of the wrong type, random light types and shading modes: every render is
+    finite, and revert restores the user's file."""
     rng = random.Random(20241212)
     scene = quad_scene()
     sphere_mesh = bpy.data.meshes.new("Sphere")
@@ -466,10 +473,12 @@ def test_fuzz_random_values_render_finite(gl, tmp_path):
             for p in parameters.LIGHT_PARAMETERS:
                 v = _random_value(rng, p)
                 setattr(light.data.gl_lighting, p.name, (v, rng.random(), v) if p.is_color else v)
+                _maybe_wrong_type(rng, light.data, p)
         for material in materials:
             for p in parameters.MATERIAL_PARAMETERS:
                 v = _random_value(rng, p)
                 setattr(material.gl_lighting, p.name, (v, 0.5, v) if p.is_color else v)
+                _maybe_wrong_type(rng, material, p)
         settings = scene.gl_lighting
         settings.global_ambient = (_random_value(rng, parameters.SCENE_PARAMETERS[0]),) * 3
         settings.local_viewer = rng.random() < 0.5
@@ -482,8 +491,7 @@ def test_fuzz_random_values_render_finite(gl, tmp_path):
         if not result.covered.any():
             bad.append((round_, "nothing covered"))
         if not np.isfinite(result.color).all():
-            state = {p.key: tuple(m[p.key]) if p.is_color else m[p.key]
-                     for m in materials[:1] for p in parameters.MATERIAL_PARAMETERS}
+            state = {k: v for k, v in td._idprops(materials[0]).items() if k.startswith("gl_")}
             bad.append((round_, settings.shading, settings.clamp,
                         int((~np.isfinite(result.color)).sum()), state,
                         {o.name: dict(o.data.items()) for o in scene.objects
@@ -499,6 +507,78 @@ def test_fuzz_random_values_render_finite(gl, tmp_path):
     td.assert_same(before["materials"], after["materials"])
     assert after["node_groups"] == before["node_groups"]
     td.assert_same(before["objects"]["Sphere"], after["objects"]["Sphere"])
+
+
+# --- raw custom properties of the wrong type ----------------------------------------------
+
+# What an artist or a script may put into the public ``gl_*`` custom properties by hand.
+WRONG_TYPES = {
+    "string": lambda parameter: "red",
+    "wrong shape": lambda parameter: 0.5 if parameter.is_color else (1.0, 2.0, 3.0),
+    "two items": lambda parameter: (0.3, 0.4) if parameter.is_color else {"value": 1.0},
+}
+
+
+def _raw_scene() -> bpy.types.Scene:
+    scene = quad_scene()
+    spot = td.add_light(name="Spot", kind="SPOT", location=(0.0, -3.0, 0.0))
+    spot.rotation_euler = (math.pi / 2, 0.0, 0.0)
+    td.add_mesh_object("Object", td.new_material("M"), mesh=td.grid_mesh("Quad", 3.0))
+    set_up_exact_cycles(scene, 16, 12)
+    return scene
+
+
+def _raw_owners(gl) -> list[tuple[bpy.types.ID, object]]:
+    parameters = gl.node_groups.parameters
+    return ([(bpy.data.materials["M"], p) for p in parameters.MATERIAL_PARAMETERS]
+            + [(light, p) for light in bpy.data.lights for p in parameters.LIGHT_PARAMETERS]
+            + [(bpy.context.scene, p) for p in parameters.SCENE_PARAMETERS])
+
+
+@pytest.mark.parametrize("shading", ("PHONG", "GOURAUD"))
+@pytest.mark.parametrize("kind", list(WRONG_TYPES))
+def test_wrongly_typed_raw_values_count_as_their_default(gl, capfd, tmp_path, shading, kind):
+    """Every GL custom property set by hand to a value of another type: Apply, edits and
+    Revert never raise, a warning names each property and says its default is used, the
+    picture is the one of the defaults, and Revert leaves the user's file as it was (their
+    odd values included). Set to a right value, the property takes effect at once."""
+    scene = _raw_scene()
+    scene.gl_lighting.shading = shading
+    apply_ok()
+    defaults = render(scene, tmp_path / "defaults.exr")
+    assert defaults.color[defaults.covered].max() > 0.1
+    assert bpy.ops.gl_lighting.revert() == {"FINISHED"}
+    for id_, parameter in _raw_owners(gl):
+        id_[parameter.key] = WRONG_TYPES[kind](parameter)
+    before = snapshot()
+    out = apply_ok(capfd)
+    for id_, parameter in _raw_owners(gl):
+        assert f"'{id_.name}': {parameter.key} = " in out and "treated as its default" in out, (
+            parameter.key, out)
+    got = render(scene, tmp_path / "wrong.exr")
+    np.testing.assert_array_equal(got.color, defaults.color)
+    # edits run the depsgraph handlers: a light move, another odd value, a frame change
+    bpy.data.objects["Lamp"].location.x += 0.5
+    bpy.data.lights["Lamp"]["gl_diffuse"] = "blue"
+    td.settle()
+    scene.frame_set(2)
+    material = bpy.data.materials["M"]
+    material["gl_diffuse"] = (0.0, 0.0, 1.0)  # fixed: used at once, through the rebuild
+    td.settle()
+    fixed = render(scene, tmp_path / "fixed.exr")
+    lit = fixed.color[fixed.covered]
+    assert lit[:, 2].max() > 0.1 and np.abs(lit - defaults.color[defaults.covered]).max() > 0.05
+    parameters = gl.node_groups.parameters
+    odd_diffuse = {id_: WRONG_TYPES[kind](parameters.by_name(group)["diffuse"])
+                   for id_, group in ((material, parameters.MATERIAL_PARAMETERS),
+                                      (bpy.data.lights["Lamp"], parameters.LIGHT_PARAMETERS))}
+    for id_, value in odd_diffuse.items():  # back to the user's odd values
+        id_["gl_diffuse"] = value
+    scene.frame_set(1)
+    bpy.data.objects["Lamp"].location.x -= 0.5
+    assert bpy.ops.gl_lighting.revert() == {"FINISHED"}
+    td.assert_same(before, snapshot())
+    assert "Traceback" not in capfd.readouterr().err
 
 
 # --- odd names -----------------------------------------------------------------------------
