@@ -262,10 +262,31 @@ def update(scene: bpy.types.Scene) -> Report:
     return report
 
 
+def _left_behind(scene: bpy.types.Scene) -> tuple[list[bpy.types.Material],
+                                                  list[bpy.types.Object]]:
+    """Applied materials and objects carrying the shading modifier that no other applied
+    scene shows: what was swapped off an object, unlinked or orphaned while applied."""
+    materials, objects = set(), set()
+    for other in bpy.data.scenes:
+        if other != scene and other.gl_lighting.is_applied:
+            other_materials, other_objects = applied_objects(other)
+            materials.update(m.as_pointer() for m in other_materials)
+            objects.update(o.as_pointer() for o in other_objects)
+    return ([m for m in bpy.data.materials if m.library is None
+             and material_tree.is_applied(m) and m.as_pointer() not in materials],
+            [o for o in bpy.data.objects if o.library is None
+             and vertex_shading.modifier(o) is not None and o.as_pointer() not in objects])
+
+
 def revert(scene: bpy.types.Scene) -> Report:
-    """Restore every material of the scene as it was before the GL look."""
+    """Restore every material of the scene as it was before the GL look, and whatever the
+    look was given that left the scene since (still applied, shown by no other applied
+    scene)."""
     report = Report()
     materials, objects = applied_objects(scene)
+    stray_materials, stray_objects = _left_behind(scene)
+    materials += [m for m in stray_materials if m not in materials]
+    objects += [o for o in stray_objects if o not in objects]
     report.objects = len(objects)
     for obj in objects:
         vertex_shading.remove_modifier(obj)

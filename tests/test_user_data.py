@@ -73,3 +73,68 @@ def test_user_group_named_like_ours_is_refused_and_kept(gl, prefix):
     with pytest.raises(RuntimeError, match=f"'{prefix}Lamp'.*rename"):
         bpy.ops.gl_lighting.apply()
     td.assert_same(before, td.dump_file(), "after the refused apply")
+
+
+def _assert_nothing_of_ours_left() -> None:
+    for material in bpy.data.materials:
+        assert "gl_lighting_backup" not in material, material.name
+        if material.node_tree is not None:
+            assert not [n.name for n in material.node_tree.nodes if "gl_lighting" in n]
+    assert not [g.name for g in bpy.data.node_groups if g.name.startswith("GL ")]
+    for obj in bpy.data.objects:
+        assert not [m.name for m in obj.modifiers if m.type == "NODES" and m.node_group
+                    and m.node_group.name.startswith("GL ")], obj.name
+        assert "gl_lighting_modifier" not in obj, obj.name
+
+
+@pytest.mark.parametrize("shading", ["PHONG", "GOURAUD"])
+@pytest.mark.parametrize("slot_link", ["DATA", "OBJECT"])
+def test_material_swapped_off_while_applied_is_reverted(gl, shading, slot_link):
+    """The object's material replaced by another while applied; the old one lives on
+    (a fake user, another object in no scene): Revert restores it and the object."""
+    td.basic_scene()
+    lit, other = td.make_textured("Lit"), td.new_material("Other")
+    obj = td.add_mesh_object("Quad", lit)
+    obj.material_slots[0].link = slot_link
+    obj.material_slots[0].material = lit
+    lit.use_fake_user = True
+    before = td.dump_file()
+    _apply(shading)
+    obj.material_slots[0].material = other
+    td.settle()
+    _revert()
+    _assert_nothing_of_ours_left()
+    obj.material_slots[0].material = lit
+    td.assert_same(before, td.dump_file(), "after apply, swap, revert, swap back")
+
+
+@pytest.mark.parametrize("shading", ["PHONG", "GOURAUD"])
+def test_material_deleted_while_applied_leaves_nothing(gl, shading):
+    td.basic_scene()
+    td.add_mesh_object("Kept", td.make_two_outputs("Keep"), location=(1.5, 0.0, 0.0))
+    doomed = td.new_material("Doomed")
+    obj = td.add_mesh_object("Quad", doomed)
+    td.add_user_modifiers(obj)
+    _apply(shading)
+    bpy.data.materials.remove(doomed)
+    td.settle()
+    _revert()
+    _assert_nothing_of_ours_left()
+    assert [m.name for m in obj.modifiers] == ["Subdivision", "GL Lighting (mine)"]
+
+
+def test_object_unlinked_while_applied_is_reverted(gl):
+    """An object (and so its material) taken out of the scene while applied under Gouraud,
+    kept in the file: Revert still takes the look off both."""
+    td.basic_scene()
+    material = td.new_material("Plain")
+    obj = td.add_mesh_object("Quad", material)
+    obj.use_fake_user = True
+    before = td.dump_file()
+    _apply("GOURAUD")
+    bpy.context.scene.collection.objects.unlink(obj)
+    td.settle()
+    _revert()
+    _assert_nothing_of_ours_left()
+    bpy.context.scene.collection.objects.link(obj)
+    td.assert_same(before, td.dump_file(), "after apply, unlink, revert, link")
