@@ -9,7 +9,9 @@ channel, with att_max the attenuation at the bounds' nearest point and spot_max 
 factor at the bounds' point closest to the cone's axis. Lights are dropped cheapest first
 while the dropped bounds sum to less than the tolerance, so the error of the whole image
 stays below it. Anything animated (the light, its data, the material, or an object using it)
-is never culled: the bound would not hold on another frame.
+is never culled: the bound would not hold on another frame. Nor is anything whose geometry
+can change from frame to frame (a modifier, animated shape keys or mesh data: an armature,
+a wave, a keyed shape key can carry a surface into a spot's cone at any frame).
 """
 
 from __future__ import annotations
@@ -37,8 +39,16 @@ def _animated(id_: bpy.types.ID | None) -> bool:
                              or len(anim.nla_tracks) > 0):
         return True
     if isinstance(id_, bpy.types.Object):
-        return bool(id_.constraints) or _animated(id_.parent)
+        return bool(id_.constraints) or _animated(id_.parent) or _may_deform(id_)
     return False
+
+
+def _may_deform(obj: bpy.types.Object) -> bool:
+    """Whether the object's geometry can differ at another frame (any modifier may read
+    the time or an animated object; shape keys and mesh data may be keyed or driven)."""
+    data = obj.data if isinstance(obj.data, bpy.types.ID) else None
+    return bool(obj.modifiers) or _animated(data) or _animated(
+        getattr(data, "shape_keys", None))
 
 
 def _world_sphere(objects: Iterable[bpy.types.Object]) -> tuple[Vector, float] | None:

@@ -125,6 +125,27 @@ def render(scene: bpy.types.Scene, path: Path | None = None) -> Render:
     scene.render.filepath = str(path)
     with refusing_svm_overflow():
         bpy.ops.render.render(write_still=True, scene=scene.name)
+    return _read(path)
+
+
+def render_animation_frame(scene: bpy.types.Scene, frame: int) -> Render:
+    """Render ``frame`` as an animation render does (the frame set by the render job, where
+    no editing handler runs, as on a farm), leaving the scene's frame and range as they
+    were."""
+    folder = Path(tempfile.mkdtemp())
+    saved = scene.render.filepath, scene.frame_start, scene.frame_end, scene.frame_current
+    scene.render.filepath = str(folder / "frame_")
+    scene.frame_start = scene.frame_end = frame
+    try:
+        with refusing_svm_overflow():
+            bpy.ops.render.render(animation=True, scene=scene.name)
+    finally:
+        scene.render.filepath, scene.frame_start, scene.frame_end = saved[:3]
+        scene.frame_set(saved[3])
+    return _read(next(folder.glob("frame_*.exr")))
+
+
+def _read(path: Path) -> Render:
     channels = read_exr(path)
     combined = _pass(channels, "Combined", "RGBA")
     return Render(color=combined[..., :3], alpha=combined[..., 3],
