@@ -45,6 +45,9 @@ class Report:
         return text
 
 
+GREASE_PENCIL_TYPES = {"GPENCIL", "GREASEPENCIL"}  # Blender 4.2 | 4.3 and later
+
+
 def _collect(objects: Iterable[bpy.types.Object], report: Report
              ) -> tuple[list[bpy.types.Material], list[bpy.types.Object]]:
     """The editable materials of the given mesh objects, and the objects that get the GL
@@ -53,8 +56,11 @@ def _collect(objects: Iterable[bpy.types.Object], report: Report
     lit: list[bpy.types.Object] = []
     for obj in objects:
         if obj.type != "MESH":
-            if obj.type not in {"LIGHT", "CAMERA", "EMPTY", "LIGHT_PROBE", "SPEAKER", "ARMATURE",
-                                "LATTICE"}:
+            if obj.type in GREASE_PENCIL_TYPES:
+                report.skipped.append(f"'{obj.name}' is a Grease Pencil object: GL Lighting "
+                                      "does not support Grease Pencil")
+            elif obj.type not in {"LIGHT", "CAMERA", "EMPTY", "LIGHT_PROBE", "SPEAKER",
+                                  "ARMATURE", "LATTICE"}:
                 report.skipped.append(f"'{obj.name}' is a {obj.type.lower()} object, not a "
                                       "mesh: convert it to a mesh to light it the GL way")
             continue
@@ -68,7 +74,8 @@ def _collect(objects: Iterable[bpy.types.Object], report: Report
             try:
                 material_tree.check_editable(material)
             except material_tree.MaterialSkipped as error:
-                report.skipped.append(str(error))
+                if str(error) not in report.skipped:  # once, however many objects use it
+                    report.skipped.append(str(error))
                 continue
             editable.append(material)
             materials[material.name_full] = material

@@ -10,6 +10,8 @@ properties whose update rebuilds the scene's GL trees.
 
 from __future__ import annotations
 
+import math
+
 import bpy
 
 from ..node_groups.parameters import (
@@ -48,6 +50,17 @@ def _proxy(parameter: Parameter):
 
 def _rebuild(self, context) -> None:
     _changed(self.id_data)
+
+
+def _get_tolerance(self) -> float:
+    return self.get("tolerance", 0.0)
+
+
+def _set_tolerance(self, value: float) -> None:
+    """NaN has no place in the range (Blender would store it): refused, as GL values are."""
+    if math.isnan(value):
+        raise ValueError("tolerance cannot be NaN; the value was left unchanged")
+    self["tolerance"] = min(max(value, 0.0), 1.0)  # a setter gets the value unclamped
 
 
 def _with_proxies(name: str, parameters: tuple[Parameter, ...], extra: dict) -> type:
@@ -95,7 +108,7 @@ SceneSettings = _with_proxies("GL_PG_scene", SCENE_PARAMETERS, {
                     "for comparing costs); the image is the same either way"),
     "tolerance": bpy.props.FloatProperty(
         name="Tolerance", default=0.0, min=0.0, max=1.0, soft_max=1.0 / 64, precision=5,
-        update=_rebuild,
+        get=_get_tolerance, set=_set_tolerance, update=_rebuild,
         description="Leave a light out of a material where it can add less than this to any "
                     "colour channel of the objects using it (0: exact; lights that add "
                     "exactly nothing, such as a spot missing them, always go)"),

@@ -214,6 +214,16 @@ def test_objects_without_materials_are_skipped_next_to_a_lit_one(gl, capfd):
     td.assert_same(before, snapshot())
 
 
+def test_grease_pencil_is_said_to_be_unsupported(gl, capfd):
+    quad_scene()
+    td.add_mesh_object("Object", td.new_material("M"))
+    bpy.ops.object.grease_pencil_add(type="EMPTY")
+    drawing = bpy.context.active_object
+    out = apply_ok(capfd)
+    assert f"'{drawing.name}' is a Grease Pencil object" in out and "not support" in out, out
+    assert "convert it to a mesh" not in out, out
+
+
 def _faceless(name: str, material, kind: str) -> bpy.types.Object:
     mesh = bpy.data.meshes.new(name)
     if kind == "edges":
@@ -278,6 +288,7 @@ def test_linked_material_is_skipped_and_untouched(gl, capfd, library_material, s
     before = snapshot()
     out = apply_ok(capfd)
     assert "Library Material" in out and "linked" in out.lower(), out
+    assert out.count("is linked from") == 1, out  # once, though two objects use it
     assert BACKUP in local
     name = library_material.name_full
     td.assert_same(before["materials"][name], td.dump_file()["materials"][name],
@@ -366,6 +377,36 @@ def test_bad_values_are_rejected_clearly(gl, capfd):
             if problem:
                 problems.append(f"{label}.gl_lighting.{name} = {bad}: {problem}")
     assert not problems, "\n".join(problems)
+
+
+def test_tolerance_refuses_nan(gl, capfd):
+    scene = bpy.context.scene
+    scene.gl_lighting.tolerance = 1.0 / 256
+    capfd.readouterr()
+    try:
+        scene.gl_lighting.tolerance = float("nan")
+    except ValueError as error:
+        message = str(error)
+    else:
+        message = capfd.readouterr().err
+    assert scene.gl_lighting.tolerance == 1.0 / 256
+    assert "tolerance" in message and "NaN" in message, message
+    scene.gl_lighting.tolerance = 5.0  # beyond the range: clamped, as Blender clamps
+    assert scene.gl_lighting.tolerance == 1.0
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_raw_infinite_light_colour_saturates(gl, tmp_path, shading):
+    """``light["gl_diffuse"] = (inf,)*3`` by hand counts as the largest colour: with clamp
+    on, every pixel the light reaches is white; the light never vanishes."""
+    scene = quad_scene(shading)
+    td.add_mesh_object("Object", td.new_material("M"), mesh=td.grid_mesh("Quad", 3.0))
+    set_up_exact_cycles(scene, 16, 12)
+    bpy.data.lights["Lamp"]["gl_diffuse"] = (math.inf,) * 3
+    apply_ok()
+    result = render(scene, tmp_path / "inf.exr")
+    assert result.covered.sum() > 50
+    np.testing.assert_allclose(result.color[result.covered], 1.0, atol=1e-6)  # interpolated
 
 
 def test_nan_is_never_stored_nor_rendered(gl, tmp_path):
