@@ -125,8 +125,9 @@ def contribution_bound(source: LightSource, material: bpy.types.Material, center
     material_colors = [storage.get_value(material, _MATERIAL[n])
                        for n in ("ambient", "diffuse", "specular")]
     light_colors = _light_colors(source)
-    reflected = max(sum(m[c] * lc[c] for m, lc in zip(material_colors, light_colors,
-                                                      strict=True)) for c in range(3))
+    # |…|: a light of negative power (Physical) must not raise the budget of the others
+    reflected = max(abs(sum(m[c] * lc[c] for m, lc in zip(material_colors, light_colors,
+                                                          strict=True))) for c in range(3))
     return att * spot * reflected
 
 

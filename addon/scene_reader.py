@@ -16,6 +16,7 @@ from ..node_groups.parameters import (
     by_name,
 )
 from ..node_groups.sources import LightSource
+from ..node_groups.visibility import Visibility, collection_paths, is_excluded
 from . import storage
 
 _LIGHT = by_name(LIGHT_PARAMETERS)
@@ -57,8 +58,8 @@ FULL_MATERIAL = MaterialFeatures(emission=True, ambient=True, diffuse=True, spec
 def light_features(light: bpy.types.Light, mode: str) -> LightFeatures:
     gl_type = GL_TYPES[light.type]
     if mode == "PHYSICAL":
-        lit = (light.energy != 0.0 and any(light.color)) or _native_live(light, "energy",
-                                                                          "color")
+        lit = (light.energy > 0.0 and any(light.color)) or _native_live(light, "energy",
+                                                                         "color")
         return LightFeatures(gl_type, ambient=False, diffuse=lit, specular=lit,
                              attenuation=None if gl_type == "SUN" else (False, False, True),
                              cone=gl_type == "SPOT", spot_exponent=False)
@@ -97,17 +98,54 @@ def scene_objects(scene: bpy.types.Scene) -> list[bpy.types.Object]:
     return list(found.values())
 
 
+def _may_be_on(id_: bpy.types.ID, path: str, on: bool) -> bool:
+    return on or storage.is_animated(id_, path)
+
+
+def light_visibility(scene: bpy.types.Scene, obj: bpy.types.Object) -> Visibility | None:
+    """The collection paths through which the light may render in some view layer at some
+    frame (``node_groups/visibility.py`` decides which at render time), or None if it never
+    can: hidden from renders, or every path render-disabled or excluded everywhere."""
+    if not _may_be_on(obj, "hide_render", not obj.hide_render):
+        return None
+    paths = [path for path in collection_paths(scene, obj)
+             if all(_may_be_on(c, "hide_render", not c.hide_render) for c in path)
+             and any(not is_excluded(layer, path) for layer in scene.view_layers)]
+    if not paths:
+        return None
+    return Visibility(tuple(tuple(c.name for c in path) for path in paths))
+
+
 def gl_light_objects(scene: bpy.types.Scene) -> list[bpy.types.Object]:
-    """Light objects that render in this scene, in a stable order."""
-    return sorted((o for o in scene.objects if o.type == "LIGHT" and not o.hide_render),
-                  key=lambda o: o.name)
+    """Light objects that may render in this scene, in a stable order."""
+    return sorted((o for o in scene.objects if o.type == "LIGHT"
+                   and light_visibility(scene, o) is not None), key=lambda o: o.name)
+
+
+def _instanced_lights(scene: bpy.types.Scene) -> list[bpy.types.Object]:
+    instanced = {o.as_pointer(): o for o in scene_objects(scene) if o.type == "LIGHT"}
+    for obj in scene.objects:
+        instanced.pop(obj.as_pointer(), None)
+    return sorted(instanced.values(), key=lambda o: o.name)
+
+
+def _linked(obj: bpy.types.Object) -> bool:
+    linking = getattr(obj, "light_linking", None)  # Blender 4.0+
+    return linking is not None and (linking.receiver_collection is not None
+                                    or linking.blocker_collection is not None)
 
 
 def read_scene(scene: bpy.types.Scene) -> SceneReading:
     settings = scene.gl_lighting
     sources, warnings = [], []
+    for obj in _instanced_lights(scene):
+        warnings.append(f"'{obj.name}' lights only through a collection instance, which GL "
+                        "Lighting does not follow: it is left out")
     for obj in gl_light_objects(scene):
         light = obj.data
+        if _linked(obj):
+            warnings.append(f"'{obj.name}' uses light linking, which the GL look does not "
+                            "follow: it lights every object")
         if light.type not in GL_TYPES:
             warnings.append(f"'{obj.name}': {light.type.lower()} lights have no OpenGL "
                             "counterpart and are left out")
@@ -115,12 +153,15 @@ def read_scene(scene: bpy.types.Scene) -> SceneReading:
         mode = light.gl_lighting.mode
         if mode == "PHYSICAL" and light.energy == 0.0:
             warnings.append(f"'{obj.name}' has zero power: it adds nothing")
+        if mode == "PHYSICAL" and light.energy < 0.0:
+            warnings.append(f"'{obj.name}' has negative power: Cycles takes its light away, "
+                            "the GL look leaves it out (GL lights only add)")
         if mode == "PHYSICAL" and getattr(light, "use_temperature", False):
             warnings.append(f"'{obj.name}': Physical mode uses the light's Color, not its "
                             "colour temperature")
         features = (light_features(light, mode) if settings.prune
                     else full_light_features(GL_TYPES[light.type]))
-        sources.append(LightSource(obj, features, mode))
+        sources.append(LightSource(obj, features, mode, light_visibility(scene, obj)))
     if len(sources) > 8:
         warnings.append(f"{len(sources)} lights: more than GL's 8 are supported here, each "
                         "adds about 20–30 nodes to every material")

@@ -25,7 +25,8 @@ def signature(scene: bpy.types.Scene) -> object:
     reading = scene_reader.read_scene(scene)
     materials, objects = look.applied_objects(scene)
     planned = look.plan(scene, reading, materials, objects)
-    return (reading.features, tuple((s.object.name, s.mode) for s in reading.sources),
+    return (reading.features,
+            tuple((s.object.name, s.mode, s.visibility) for s in reading.sources),
             scene.camera.name if scene.camera else None, scene.gl_lighting.shading,
             tuple(sorted(planned.items())), tuple(look.unreadable_values(scene, reading,
                                                                          materials)))

@@ -21,9 +21,10 @@ class Var:
     channel (``transform`` such as 'LOC_X') of an object."""
 
     name: str
-    id: bpy.types.ID
+    id: bpy.types.ID | None
     path: str = ""
     transform: str = ""
+    context: str = ""  # 'ACTIVE_VIEW_LAYER': ``path`` read on the view layer that renders
 
 
 def drive(owner: bpy.types.bpy_struct, prop: str, index: int, expression: str,
@@ -36,7 +37,11 @@ def drive(owner: bpy.types.bpy_struct, prop: str, index: int, expression: str,
         dv = driver.variables.new()
         dv.name = var.name
         target = dv.targets[0]
-        if var.transform:
+        if var.context:
+            dv.type = "CONTEXT_PROP"
+            target.context_property = var.context
+            target.data_path = var.path
+        elif var.transform:
             dv.type = "TRANSFORMS"
             target.id = var.id
             target.transform_type = var.transform
@@ -57,27 +62,39 @@ def drive(owner: bpy.types.bpy_struct, prop: str, index: int, expression: str,
     return fcurve
 
 
+Factor = tuple[str, list[Var]]  # a simple-expression factor ("": none) and its variables
+
+
 def drive_gl_value(owner: bpy.types.bpy_struct, prop: str, index: int, id_: bpy.types.ID,
-                   parameter: Parameter, component: int | None = None) -> None:
+                   parameter: Parameter, component: int | None = None,
+                   factor: Factor = ("", [])) -> None:
     """Drive ``owner.prop[index]`` with the GL value ``id_["gl_<name>"]`` (one ``component``
     of a colour), clamped to its range as the scripting API clamps (a raw infinity
-    saturates). A raw value of another type would give a failing driver, which writes 0:
-    the socket holds the default instead (the reader reports it, ``storage.problem``)."""
+    saturates), times ``factor``. A raw value of another type would give a failing driver,
+    which writes 0: the default is used instead (the reader reports it,
+    ``storage.problem``)."""
+    expression, variables = factor
     if raw_problem(parameter, id_.get(parameter.key, parameter.default)):
         default = parameter.default
         value = default[component] if isinstance(default, tuple) and component is not None \
             else default
-        if index >= 0:
-            getattr(owner, prop)[index] = value
-        else:
-            setattr(owner, prop, value)
-        return
-    drive(owner, prop, index, f"min(max(v,{parameter.min!r}),{parameter.max!r})",
-          [Var("v", id_, prop_path(parameter.key, component))])
+        if not expression:
+            if index >= 0:
+                getattr(owner, prop)[index] = value
+            else:
+                setattr(owner, prop, value)
+            return
+        base, base_variables = repr(value), []
+    else:
+        base = f"min(max(v,{parameter.min!r}),{parameter.max!r})"
+        base_variables = [Var("v", id_, prop_path(parameter.key, component))]
+    drive(owner, prop, index, f"{base}*{expression}" if expression else base,
+          base_variables + variables)
 
 
 def _id_type(id_: bpy.types.ID) -> str:
     for cls, name in ((bpy.types.Object, "OBJECT"), (bpy.types.Light, "LIGHT"),
+                      (bpy.types.Collection, "COLLECTION"),
                       (bpy.types.Material, "MATERIAL"), (bpy.types.Scene, "SCENE"),
                       (bpy.types.Camera, "CAMERA")):
         if isinstance(id_, cls):

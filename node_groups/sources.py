@@ -16,6 +16,7 @@ from .drivers import Var, drive, drive_gl_value
 from .interface import SocketSpec, ensure_group, fit_name, group_io
 from .model import LIGHT_FIELDS, LightFeatures
 from .parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS, by_name
+from .visibility import Visibility, factor
 
 SHADER_TREE = "ShaderNodeTree"
 GEOMETRY_TREE = "GeometryNodeTree"
@@ -37,6 +38,7 @@ class LightSource:
     object: bpy.types.Object
     features: LightFeatures
     mode: Literal["CLASSIC", "PHYSICAL"] = "CLASSIC"
+    visibility: Visibility = Visibility()
 
 
 def light_group_name(obj: bpy.types.Object, tree_type: str = SHADER_TREE) -> str:
@@ -81,8 +83,9 @@ def _color_driver(source: LightSource, field: str, node: bpy.types.Node) -> None
     """Drive a Combine XYZ with the light's GL colour (CLASSIC), or with the colour that
     makes GL's diffuse term equal Cycles' direct Lambert lighting (PHYSICAL): a point or
     spot light of power P gives radiance ρ·P·cosθ/(4π²d²), a sun of strength S gives
-    ρ·S·cosθ/π."""
+    ρ·S·cosθ/π. Either times whether the light renders (``visibility.factor``)."""
     light = source.object.data
+    renders = factor(source.object, source.visibility, field)
     for i in range(3):
         if source.mode == "PHYSICAL":
             scale = math.pi if light.type == "SUN" else FOUR_PI_SQUARED
@@ -91,9 +94,11 @@ def _color_driver(source: LightSource, field: str, node: bpy.types.Node) -> None
             if hasattr(light, "exposure"):  # Blender 5.0: the power scales by 2^exposure
                 variables.append(Var("x", light, "exposure"))
                 expression = f"c*e*pow(2,x)/{scale!r}"
-            drive(node.inputs[i], "default_value", -1, expression, variables)
+            drive(node.inputs[i], "default_value", -1, f"{expression}*{renders[0]}",
+                  variables + renders[1])
         else:
-            drive_gl_value(node.inputs[i], "default_value", -1, light, _LIGHT[field], i)
+            drive_gl_value(node.inputs[i], "default_value", -1, light, _LIGHT[field], i,
+                           renders)
 
 
 def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.types.NodeTree:

@@ -1,0 +1,186 @@
+"""A light counts exactly when Cycles lets it light the scene in the view layer and at the
+frame being rendered.
+
+Each case renders the same scene with Cycles' own Lambert materials and with the GL look,
+which agree by construction (tests/lambert.py), and also Cycles without the light in
+question, to show that the case really is one where the light does or does not count.
+"""
+
+from __future__ import annotations
+
+import math
+
+import bpy
+import exact_render
+import lambert
+import numpy as np
+import pytest
+
+
+def _scene() -> tuple[bpy.types.Scene, bpy.types.Object]:
+    """A triangle facing the camera (one face: Cycles' shadow rays leave some points on an
+    inner edge dark), lit by a sun that always counts and by 'Probe', a point light in the
+    scene's collection (the cases move it)."""
+    scene = bpy.context.scene
+    lambert.camera(location=(0.0, -6.0, 0.0), rotation=(math.radians(90), 0.0, 0.0))
+    mesh = bpy.data.meshes.new("Triangle")
+    mesh.from_pydata([(-3, 0, -2), (3, 0, -2), (0, 0, 2.5)], [], [(0, 1, 2)])
+    mesh.materials.append(lambert.material("Lambert", (0.7, 0.45, 0.2)))
+    scene.collection.objects.link(bpy.data.objects.new("Triangle", mesh))
+    lambert.light("SUN", "Key", rotation=(math.radians(70), 0.0, 0.0), energy=0.5)
+    probe = lambert.light("POINT", "Probe", location=(1.0, -2.0, 0.5), energy=300.0)
+    lambert.gl_scene_settings(scene)
+    exact_render.set_up_exact_cycles(scene, 32, 24)
+    return scene, probe
+
+
+def _collection(name: str, parent: bpy.types.Collection | None = None) -> bpy.types.Collection:
+    collection = bpy.data.collections.new(name)
+    (parent or bpy.context.scene.collection).children.link(collection)
+    return collection
+
+
+def _move(obj: bpy.types.Object, collection: bpy.types.Collection) -> None:
+    for old in list(obj.users_collection):
+        old.objects.unlink(obj)
+    collection.objects.link(obj)
+
+
+def _layer(name: str) -> bpy.types.LayerCollection:
+    return bpy.context.view_layer.layer_collection.children[name]
+
+
+def _excluded(probe):
+    _move(probe, _collection("Lights"))
+    _layer("Lights").exclude = True
+
+
+def _render_disabled(probe):
+    _move(probe, _collection("Lights"))
+    bpy.data.collections["Lights"].hide_render = True
+
+
+def _nested_in_excluded(probe):
+    _move(probe, _collection("Inner", _collection("Outer")))
+    _layer("Outer").exclude = True
+
+
+def _also_in_a_shown_collection(probe):
+    _excluded(probe)
+    _collection("Shown").objects.link(probe)
+
+
+def _hidden(probe):
+    probe.hide_render = True
+
+
+def _diffuse_rays_off(probe):
+    """Alone: with a second light, one Cycles sample picks one of them, and a pick of the
+    probe then gives nothing, which is noise, not the answer."""
+    bpy.data.objects.remove(bpy.data.objects["Key"])
+    probe.visible_diffuse = False
+
+
+def _camera_rays_off(probe):
+    probe.visible_camera = False
+
+
+CASES = {  # case: whether Cycles lets the probe light the quad
+    "shown": (lambda probe: None, True),
+    "hidden": (_hidden, False),
+    "excluded collection": (_excluded, False),
+    "render-disabled collection": (_render_disabled, False),
+    "nested in an excluded collection": (_nested_in_excluded, False),
+    "also in a shown collection": (_also_in_a_shown_collection, True),
+    "diffuse rays off": (_diffuse_rays_off, False),
+    "camera rays off": (_camera_rays_off, True),
+}
+
+
+def _judge(scene, probe, expected_lit: bool, render=exact_render.render) -> None:
+    """Cycles with and without the probe, then the GL look: equal to Cycles with it."""
+    cycles = render(scene)
+    energy, probe.data.energy = probe.data.energy, 0.0
+    without = render(scene)
+    probe.data.energy = energy
+    differs = np.abs(cycles.color - without.color).max() > 1e-3
+    assert differs == expected_lit, "the case is not what it says for Cycles"
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    lambert.assert_same_image(render(scene), cycles)
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_light_counts_as_cycles_counts_it(gl, case):
+    scene, probe = _scene()
+    arrange, lit = CASES[case]
+    arrange(probe)
+    _judge(scene, probe, lit)
+
+
+@pytest.mark.parametrize("rendered", ["Without", "With"])
+def test_light_only_on_another_view_layer(gl, rendered):
+    """Two view layers: the probe's collection is excluded from 'Without', included in
+    'With'. One look serves both: each layer renders as Cycles renders it."""
+    scene, probe = _scene()
+    _move(probe, _collection("Lights"))
+    first = scene.view_layers[0]
+    first.name = "Without"
+    second = scene.view_layers.new("With")
+    first.layer_collection.children["Lights"].exclude = True
+    for layer in scene.view_layers:
+        layer.use = layer.name == rendered
+        layer.use_pass_position = layer.use_pass_normal = True
+    _judge(scene, probe, rendered == "With")
+    assert second.layer_collection.children["Lights"].exclude is False
+
+
+@pytest.mark.parametrize("hidden_first", [True, False])
+def test_keyed_hide_render_follows_the_frame(gl, hidden_first):
+    """``hide_render`` keyed on (or off) at frame 2: an animation render (no editing handler
+    runs, as on a farm without the add-on) shows the probe exactly on the frames Cycles
+    does."""
+    scene, probe = _scene()
+    for frame, hidden in ((1, hidden_first), (2, not hidden_first)):
+        probe.hide_render = hidden
+        probe.keyframe_insert("hide_render", frame=frame)
+    scene.frame_set(1)
+    cycles = [exact_render.render_animation_frame(scene, frame) for frame in (1, 2)]
+    brighter = cycles[0].color.sum() > cycles[1].color.sum()
+    assert brighter != hidden_first  # the probe lights exactly the frame it is shown
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    for frame, expected in zip((1, 2), cycles, strict=True):
+        lambert.assert_same_image(exact_render.render_animation_frame(scene, frame), expected)
+
+
+def test_negative_power_is_left_out_with_a_warning(gl, capfd):
+    """Cycles subtracts a light of negative power; GL lights only add: the look leaves it
+    out (the picture Cycles gives without it) and says so."""
+    scene, probe = _scene()
+    probe.data.energy = 0.0
+    without = exact_render.render(scene)
+    probe.data.energy = -300.0
+    capfd.readouterr()
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    assert "'Probe' has negative power" in capfd.readouterr().out
+    lambert.assert_same_image(exact_render.render(scene), without)
+    scene.gl_lighting.shading = "GOURAUD"
+    lambert.assert_same_image(exact_render.render(scene), without)
+
+
+def test_what_the_look_cannot_follow_is_named_once(gl, capfd):
+    """Light linking, and a light seen only through a collection instance: a warning per
+    light, once."""
+    scene, probe = _scene()
+    if hasattr(probe, "light_linking"):
+        probe.light_linking.receiver_collection = _collection("Receivers")
+    lamps = bpy.data.collections.new("Lamps")
+    lambert.light("POINT", "Instanced", collection=lamps)
+    instancer = bpy.data.objects.new("Lamp Instance", None)
+    instancer.instance_type, instancer.instance_collection = "COLLECTION", lamps
+    scene.collection.objects.link(instancer)
+    capfd.readouterr()
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    out = capfd.readouterr().out
+    assert out.count("'Instanced' lights only through a collection instance") == 1, out
+    if hasattr(probe, "light_linking"):
+        assert out.count("'Probe' uses light linking") == 1, out
