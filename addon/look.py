@@ -11,12 +11,14 @@ from dataclasses import dataclass, field, replace
 
 import bpy
 
-from ..node_groups import interface
-from ..node_groups.model import MaterialFeatures
-from ..node_groups.parameters import LIGHT_PARAMETERS, MATERIAL_PARAMETERS, SCENE_PARAMETERS
-from ..node_groups.shader_model import MODEL_PREFIX, build_model_group
-from ..node_groups.sources import LIGHT_PREFIX, SCENE_PREFIX
-from ..node_groups.vertex_model import (
+from ..node_groups import group_sockets
+from ..node_groups.equation.model import MaterialFeatures
+from ..node_groups.equation.parameters import (
+    LIGHT_PARAMETERS,
+    MATERIAL_PARAMETERS,
+    SCENE_PARAMETERS,
+)
+from ..node_groups.geometry_model import (
     ATTRIBUTE_PREFIX,
     OBJECT_PREFIX,
     VERTEX_PREFIX,
@@ -24,6 +26,8 @@ from ..node_groups.vertex_model import (
     build_object_group,
     build_vertex_model,
 )
+from ..node_groups.shader_model import MODEL_PREFIX, build_model_group
+from ..node_groups.sources import LIGHT_PREFIX, SCENE_PREFIX
 from . import culling, material_tree, scene_reader, storage, vertex_shading
 
 
@@ -91,7 +95,7 @@ def check_scene(scene: bpy.types.Scene) -> None:
                         "eye direction): add a camera or turn on Local Viewer")
     clashing = [tree.name for tree in bpy.data.node_groups
                 if tree.name.startswith(GL_GROUP_PREFIXES) and tree.library is None
-                and not interface.is_generated(tree)]
+                and not group_sockets.is_generated(tree)]
     if clashing:
         raise LookError(f"Node group(s) {', '.join(map(repr, clashing))} are named like GL "
                         "Lighting's own groups but are not: rename them")
@@ -171,9 +175,9 @@ def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
     try:
         _build_pass(scene, materials, objects, report)
     except BaseException:
-        interface.abandon_rebuilds()
+        group_sockets.abandon_rebuilds()
         raise
-    interface.finish_rebuilds()
+    group_sockets.finish_rebuilds()
     remove_unused_groups()
 
 
@@ -218,7 +222,7 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
                      if m is not None and m.name_full in features
                      else (None, vertex_model(scene_reader.default_material_features()))
                      for m in (slot.material for slot in obj.material_slots)]
-            key = repr([(m.name_full if m else None, interface.final_name(g))
+            key = repr([(m.name_full if m else None, group_sockets.final_name(g))
                         for m, g in slots])
             if key not in cache:
                 cache[key] = build_object_group(slots, shading, reading.features.two_sided)
@@ -321,6 +325,6 @@ def remove_unused_groups() -> None:
         changed = False
         for tree in list(bpy.data.node_groups):
             if tree.name.startswith(GL_GROUP_PREFIXES) and tree.users == 0 \
-                    and tree.library is None and interface.is_generated(tree):
+                    and tree.library is None and group_sockets.is_generated(tree):
                 bpy.data.node_groups.remove(tree)
                 changed = True

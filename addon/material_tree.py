@@ -16,7 +16,7 @@ import secrets
 import bpy
 
 from ..node_groups.drivers import drive_gl_value
-from ..node_groups.parameters import MATERIAL_PARAMETERS
+from ..node_groups.equation.parameters import MATERIAL_PARAMETERS
 from ..node_groups.shader_model import COLOR, evaluated_node_count
 from . import storage
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import bpy
 
-from ..node_groups.interface import is_generated
+from ..node_groups.group_sockets import is_generated
 
 MODIFIER_NAME = "GL Lighting"
 RECORD = "gl_lighting_modifier"  # custom property on the object: our modifier's persistent_uid

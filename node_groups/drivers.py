@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import bpy
 
-from .parameters import Parameter, raw_problem
+from .equation.parameters import Parameter, raw_problem
 
 
 @dataclass(frozen=True)

@@ -6,16 +6,16 @@ drivers, not one driver per material.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Literal
 
 import bpy
 
 from .drivers import Var, drive, drive_gl_value
-from .interface import SocketSpec, ensure_group, fit_name, group_io
-from .model import LIGHT_FIELDS, LightFeatures
-from .parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS, by_name
+from .equation.model import LIGHT_FIELDS, LightFeatures
+from .equation.parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS, by_name
+from .equation.physical import gl_color_driver_expression
+from .group_sockets import SocketSpec, ensure_group, fit_name, group_io
 from .visibility import Visibility, factor
 
 SHADER_TREE = "ShaderNodeTree"
@@ -28,7 +28,6 @@ OWNER_KEY = "gl_lighting_source"  # custom property naming the object/scene a gr
 
 _LIGHT = by_name(LIGHT_PARAMETERS)
 _SCENE = by_name(SCENE_PARAMETERS)
-FOUR_PI_SQUARED = 4.0 * math.pi * math.pi
 
 
 @dataclass(frozen=True)
@@ -81,20 +80,18 @@ def _drive_unit_axis(node: bpy.types.Node, obj: bpy.types.Object) -> None:
 
 def _color_driver(source: LightSource, field: str, node: bpy.types.Node) -> None:
     """Drive a Combine XYZ with the light's GL colour (CLASSIC), or with the colour that
-    makes GL's diffuse term equal Cycles' direct Lambert lighting (PHYSICAL): a point or
-    spot light of power P gives radiance ρ·P·cosθ/(4π²d²), a sun of strength S gives
-    ρ·S·cosθ/π. Either times whether the light renders (``visibility.factor``)."""
+    makes GL's diffuse term equal Cycles' direct Lambert lighting (PHYSICAL, converted by
+    ``equation.physical``); either times whether the light renders (``visibility.factor``)."""
     light = source.object.data
     renders = factor(source.object, source.visibility, field)
     for i in range(3):
         if source.mode == "PHYSICAL":
-            scale = math.pi if light.type == "SUN" else FOUR_PI_SQUARED
+            with_exposure = hasattr(light, "exposure")  # Blender 5.0
             variables = [Var("c", light, f"color[{i}]"), Var("e", light, "energy")]
-            expression = f"c*e/{scale!r}"
-            if hasattr(light, "exposure"):  # Blender 5.0: the power scales by 2^exposure
+            if with_exposure:
                 variables.append(Var("x", light, "exposure"))
-                expression = f"c*e*pow(2,x)/{scale!r}"
-            drive(node.inputs[i], "default_value", -1, f"{expression}*{renders[0]}",
+            expression = gl_color_driver_expression(light.type, with_exposure)
+            drive(node.inputs[i], "default_value", -1, f"({expression})*{renders[0]}",
                   variables + renders[1])
         else:
             drive_gl_value(node.inputs[i], "default_value", -1, light, _LIGHT[field], i,

@@ -312,7 +312,7 @@ def _owners() -> list[tuple[str, object, object]]:
 
 def _gl_values(gl) -> list[tuple[str, str, object]]:
     """(owner label, property name, Parameter) of every GL value."""
-    parameters = gl.node_groups.parameters
+    parameters = gl.node_groups.equation.parameters
     return ([("material", p.name, p) for p in parameters.MATERIAL_PARAMETERS]
             + [("light", p.name, p) for p in parameters.LIGHT_PARAMETERS]
             + [("scene", p.name, p) for p in parameters.SCENE_PARAMETERS])
@@ -497,7 +497,7 @@ def test_fuzz_random_values_render_finite(gl, tmp_path):
     td.add_mesh_object("Back", materials[2], mesh=td.grid_mesh("Back", 5.0),
                        location=(0.0, 2.0, 0.0))
     set_up_exact_cycles(scene, 16, 12)
-    parameters = gl.node_groups.parameters
+    parameters = gl.node_groups.equation.parameters
     before = snapshot()
     apply_ok()
     bad = []
@@ -570,7 +570,7 @@ def _raw_scene() -> bpy.types.Scene:
 
 
 def _raw_owners(gl) -> list[tuple[bpy.types.ID, object]]:
-    parameters = gl.node_groups.parameters
+    parameters = gl.node_groups.equation.parameters
     return ([(bpy.data.materials["M"], p) for p in parameters.MATERIAL_PARAMETERS]
             + [(light, p) for light in bpy.data.lights for p in parameters.LIGHT_PARAMETERS]
             + [(bpy.context.scene, p) for p in parameters.SCENE_PARAMETERS])
@@ -609,7 +609,7 @@ def test_wrongly_typed_raw_values_count_as_their_default(gl, capfd, tmp_path, sh
     fixed = render(scene, tmp_path / "fixed.exr")
     lit = fixed.color[fixed.covered]
     assert lit[:, 2].max() > 0.1 and np.abs(lit - defaults.color[defaults.covered]).max() > 0.05
-    parameters = gl.node_groups.parameters
+    parameters = gl.node_groups.equation.parameters
     odd_diffuse = {id_: WRONG_TYPES[kind](parameters.by_name(group)["diffuse"])
                    for id_, group in ((material, parameters.MATERIAL_PARAMETERS),
                                       (bpy.data.lights["Lamp"], parameters.LIGHT_PARAMETERS))}
