@@ -9,6 +9,7 @@ question, to show that the case really is one where the light does or does not c
 from __future__ import annotations
 
 import math
+import random
 
 import bpy
 import exact_render
@@ -184,3 +185,40 @@ def test_what_the_look_cannot_follow_is_named_once(gl, capfd):
     assert out.count("'Instanced' lights only through a collection instance") == 1, out
     if hasattr(probe, "light_linking"):
         assert out.count("'Probe' uses light linking") == 1, out
+
+
+def test_fuzz_visibility_combinations(gl):
+    """Random (seeded) collection nestings, exclusions, render switches and keyed
+    ``hide_render`` of the probe: every animation-rendered frame equals Cycles'."""
+    rng = random.Random(20261216)
+    scene, probe = _scene()
+    probe.data.energy, energy = 0.0, probe.data.energy
+    unlit = exact_render.render(scene)
+    probe.data.energy = energy
+    outer = _collection("Outer")
+    inner, side = _collection("Inner", outer), _collection("Side")
+    outcomes = set()
+    for round_ in range(5):
+        for collection in (outer, inner, side):
+            collection.hide_render = rng.random() < 0.3
+        for name in ("Outer", "Side"):
+            _layer(name).exclude = rng.random() < 0.3
+        _layer("Outer").children["Inner"].exclude = rng.random() < 0.3
+        homes = rng.sample([scene.collection, outer, inner, side], rng.randint(1, 2))
+        _move(probe, homes[0])
+        for home in homes[1:]:
+            home.objects.link(probe)
+        probe.animation_data_clear()
+        probe.hide_render = rng.random() < 0.3
+        if rng.random() < 0.5:
+            probe.keyframe_insert("hide_render", frame=1)
+            probe.hide_render = not probe.hide_render
+            probe.keyframe_insert("hide_render", frame=2)
+        cycles = [exact_render.render_animation_frame(scene, frame) for frame in (1, 2)]
+        outcomes |= {bool(np.abs(c.color - unlit.color).max() > 1e-3) for c in cycles}
+        assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+        for frame, expected in zip((1, 2), cycles, strict=True):
+            lambert.assert_same_image(exact_render.render_animation_frame(scene, frame),
+                                      expected)
+        assert bpy.ops.gl_lighting.revert() == {"FINISHED"}, round_
+    assert outcomes == {True, False}  # the rounds both showed and hid the probe
