@@ -28,7 +28,7 @@ from ..node_groups.geometry_model import (
 )
 from ..node_groups.shader_model import MODEL_PREFIX, build_model_group
 from ..node_groups.sources import LIGHT_PREFIX, SCENE_PREFIX
-from . import culling, material_tree, scene_reader, storage, vertex_shading
+from . import culling, eevee_normals, material_tree, scene_reader, storage, vertex_shading
 
 
 class LookError(Exception):
@@ -89,10 +89,8 @@ def _collect(objects: Iterable[bpy.types.Object], report: Report
     return list(materials.values()), lit
 
 
-def check_scene(scene: bpy.types.Scene) -> None:
-    if scene.camera is None and not scene.gl_lighting.local_viewer:
-        raise LookError("The scene has no camera, which the non-local viewer needs (GL's "
-                        "eye direction): add a camera or turn on Local Viewer")
+def _refuse_foreign_groups() -> None:
+    """A user's group under one of our names would be emptied, rebuilt or deleted."""
     clashing = [tree.name for tree in bpy.data.node_groups
                 if tree.name.startswith(GL_GROUP_PREFIXES) and tree.library is None
                 and not group_sockets.is_generated(tree)]
@@ -172,6 +170,7 @@ def plan(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
 
 def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
            objects: list[bpy.types.Object], report: Report) -> None:
+    _refuse_foreign_groups()
     try:
         _build_pass(scene, materials, objects, report)
     except BaseException:
@@ -232,7 +231,6 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
 
 def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None) -> Report:
     """Give the objects (default: every object of the scene) the GL look."""
-    check_scene(scene)
     report = Report()
     candidates = scene_reader.scene_objects(scene) if objects is None else objects
     materials, lit = _collect(candidates, report)
@@ -240,6 +238,7 @@ def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = N
         raise LookError("Nothing to light: " + ("; ".join(report.skipped) or
                                                 "the scene has no mesh objects"))
     _build(scene, materials, lit, report)
+    eevee_normals.turn_on(scene)
     scene.gl_lighting.is_applied = True
     return report
 
@@ -268,7 +267,6 @@ def update(scene: bpy.types.Scene) -> Report:
     report = Report()
     materials, objects = applied_objects(scene)
     if materials:
-        check_scene(scene)
         _build(scene, materials, objects, report)
     return report
 
@@ -311,6 +309,7 @@ def revert(scene: bpy.types.Scene) -> Report:
     scene.gl_lighting.is_applied = False
     remove_unused_groups()
     _remove_created_values(scene)
+    eevee_normals.restore(scene)
     return report
 
 

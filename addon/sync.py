@@ -21,8 +21,7 @@ _signatures: dict[int, object] = {}
 _failures: dict[int, str] = {}  # the last rebuild that failed, per scene, until one succeeds
 _busy = False
 # Updates of these data-block types can change which terms a scene needs.
-_STRUCTURAL = (bpy.types.Light, bpy.types.Material, bpy.types.Scene, bpy.types.Collection,
-               bpy.types.Camera)
+_STRUCTURAL = (bpy.types.Light, bpy.types.Material, bpy.types.Scene, bpy.types.Collection)
 
 
 def signature(scene: bpy.types.Scene) -> object:
@@ -31,9 +30,8 @@ def signature(scene: bpy.types.Scene) -> object:
     planned = look.plan(scene, reading, materials, objects)
     return (reading.features,
             tuple((s.object.name, s.mode, s.visibility) for s in reading.sources),
-            scene.camera.name if scene.camera else None, scene.gl_lighting.shading,
-            tuple(sorted(planned.items())), tuple(look.unreadable_values(scene, reading,
-                                                                         materials)))
+            scene.gl_lighting.shading, tuple(sorted(planned.items())),
+            tuple(look.unreadable_values(scene, reading, materials)))
 
 
 def remember(scene: bpy.types.Scene) -> None:
