@@ -73,8 +73,8 @@ def _idprops(owner) -> dict:
         if key == "gl_lighting_owner":  # a random token per Apply: only its presence counts
             result[key] = "<token>"
         elif key == "gl_lighting_backup" and isinstance(result[key], dict) \
-                and "owner" in result[key]:
-            result[key]["owner"] = "<token>"
+                and "token" in result[key]:
+            result[key]["token"] = "<token>"
     return result
 
 
