@@ -166,7 +166,8 @@ class CentreRender:
 def _render_channels(scene: bpy.types.Scene, path: Path) -> dict[str, np.ndarray]:
     scene.view_settings.view_transform = "Raw"
     scene.render.filepath = str(path)
-    bpy.ops.render.render(write_still=True, scene=scene.name)
+    with refusing_svm_overflow():
+        bpy.ops.render.render(write_still=True, scene=scene.name)
     return read_exr(path)
 
 
@@ -189,12 +190,3 @@ def render_eevee(scene: bpy.types.Scene, path: Path) -> np.ndarray:
     scene.render.filter_size = 0.0
     return _pass(_render_channels(scene, path), "Combined", "RGB")
 
-
-SVM_OVERFLOW = "out of SVM stack space"
-
-
-def assert_no_svm_overflow(capfd) -> None:
-    """Cycles renders a material whose tree needs more than its fixed SVM stack wrong,
-    silently but for this console line: a render test fails on it (pytest's ``capfd``)."""
-    out, err = capfd.readouterr()
-    assert SVM_OVERFLOW not in out + err, (out + err)[-2000:]

@@ -79,7 +79,7 @@ def interior(index: np.ndarray) -> np.ndarray:
 
 
 @pytest.mark.parametrize("name", SCENES)
-def test_eevee_matches_cycles_on_interior_pixels(gl, capfd, tmp_path, name):
+def test_eevee_matches_cycles_on_interior_pixels(gl, tmp_path, name):
     s = GLScene(W, H)
     SCENES[name](s)
     s.apply()
@@ -87,7 +87,6 @@ def test_eevee_matches_cycles_on_interior_pixels(gl, capfd, tmp_path, name):
     for i, part in enumerate(s.parts):
         part.obj.pass_index = i + 1
     cycles = exact_render.render_pixel_centres(s.scene, tmp_path / "cycles.exr")
-    exact_render.assert_no_svm_overflow(capfd)
     eevee = exact_render.render_eevee(s.scene, tmp_path / "eevee.exr")
     inner = interior(cycles.object_index)
     assert inner.sum() > 500, inner.sum()

@@ -34,11 +34,10 @@ def _shiny_ball(local_viewer: bool) -> GLScene:
     return s
 
 
-def _render_and_check(s: GLScene, capfd) -> tuple[exact_render.Render, np.ndarray]:
+def _render_and_check(s: GLScene) -> tuple[exact_render.Render, np.ndarray]:
     """Render, check every covered pixel against the reference at the scene's current camera,
     return the render and the reference image."""
     render = s.render()
-    exact_render.assert_no_svm_overflow(capfd)
     comparison = s.compare(render)
     comparison.assert_matches(min_pixels=150)
     return render, comparison.expected
@@ -56,7 +55,7 @@ def _stale(s: GLScene, render: exact_render.Render, camera: bpy.types.Object) ->
 
 @pytest.mark.parametrize("viewer", VIEWERS)
 @pytest.mark.parametrize("projection", CAMERAS)
-def test_apply_without_camera_then_add_one(gl, capfd, projection, viewer):
+def test_apply_without_camera_then_add_one(gl, projection, viewer):
     """Apply needs no camera; a camera added afterwards is the eye at once, perspective
     and orthographic, local and infinite viewer, without a re-apply."""
     s = _shiny_ball(VIEWERS[viewer])
@@ -64,14 +63,14 @@ def test_apply_without_camera_then_add_one(gl, capfd, projection, viewer):
     s.apply()
     groups = {g.name: g.as_pointer() for g in bpy.data.node_groups}
     s.camera((1.5, -3.5, 1.6), target=(0.0, 0.0, 0.1), **CAMERAS[projection])
-    render, expected = _render_and_check(s, capfd)
+    render, expected = _render_and_check(s)
     assert {g.name: g.as_pointer() for g in bpy.data.node_groups} == groups, "re-applied"
     other = s.reference_image(render, local_viewer=not VIEWERS[viewer])
     assert np.nanmax(np.abs(expected - other)) > 0.05  # the viewer shows in this picture
 
 
 @pytest.mark.parametrize("viewer", VIEWERS)
-def test_camera_switched_by_marker(gl, capfd, viewer):
+def test_camera_switched_by_marker(gl, viewer):
     """Timeline markers bind a second camera at frame 10: frame 10 renders its specular,
     not the first camera's, with nothing re-applied."""
     s = _shiny_ball(VIEWERS[viewer])
@@ -82,10 +81,10 @@ def test_camera_switched_by_marker(gl, capfd, viewer):
     s.scene.frame_set(1)
     assert s.scene.camera == front
     s.apply()
-    _render_and_check(s, capfd)
+    _render_and_check(s)
     s.scene.frame_set(10)
     assert s.scene.camera == side
-    render, expected = _render_and_check(s, capfd)
+    render, expected = _render_and_check(s)
     assert np.nanmax(np.abs(expected - _stale(s, render, front))) > 0.1
 
 
@@ -151,7 +150,7 @@ def _pixel_faces(render: exact_render.Render, centres: np.ndarray, cell: float
 
 
 @pytest.mark.parametrize("viewer", VIEWERS)
-def test_flat_follows_the_active_camera(gl, capfd, viewer):
+def test_flat_follows_the_active_camera(gl, viewer):
     """Per-vertex and per-face shading have no view of their own: they are lit for the
     scene's active camera at the rendered frame (markers included, a camera added after
     Apply included), and for GL's default eye while there is none."""
@@ -174,7 +173,6 @@ def test_flat_follows_the_active_camera(gl, capfd, viewer):
     for frame, camera, other in ((1, front, side), (10, side, front)):
         s.scene.frame_set(frame)
         render = s.render()
-        exact_render.assert_no_svm_overflow(capfd)
         pixels, faces = _pixel_faces(render, centres, cell)
         assert len(pixels) > 300, len(pixels)
         rendered = render.color.reshape(-1, 3)[pixels]
