@@ -15,10 +15,9 @@ import gl_reference as ref
 import numpy as np
 import pytest
 import tree_dump as td
-from render_log import svm_checked  # noqa: F401 (the fixture)
 from scenes import GLScene
 
-pytestmark = [pytest.mark.blender, pytest.mark.usefixtures("svm_checked")]
+pytestmark = pytest.mark.blender
 
 KEY = "gl_lighting_inspection"
 KEYS = {"object", "material", "point", "normal", "view", "emission", "global_ambient", "lights",

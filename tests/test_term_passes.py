@@ -12,10 +12,9 @@ import exact_render
 import numpy as np
 import pytest
 import tree_dump as td
-from render_log import svm_checked  # noqa: F401 (the fixture)
 from scenes import GLScene
 
-pytestmark = [pytest.mark.blender, pytest.mark.usefixtures("svm_checked")]
+pytestmark = pytest.mark.blender
 
 PASSES = {"emission": "GL Emission", "ambient": "GL Ambient", "diffuse": "GL Diffuse",
           "specular": "GL Specular"}

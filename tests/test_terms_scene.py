@@ -13,13 +13,12 @@ import exact_render
 import gl_reference as ref
 import numpy as np
 import pytest
-from render_log import svm_checked  # noqa: F401 (the fixture)
 from scenes import _jump_edges
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from sample_scenes import SCENES, terms  # noqa: E402
 
-pytestmark = [pytest.mark.blender, pytest.mark.usefixtures("svm_checked")]
+pytestmark = pytest.mark.blender
 
 
 def _gl_light(obj: bpy.types.Object) -> dict:
