@@ -73,9 +73,14 @@ def _new_node(tree: bpy.types.NodeTree, e: Expr) -> tuple[bpy.types.Node, list, 
 
 
 def _fusions(order: list[Expr], outputs: list[Expr]) -> dict[int, int]:
-    """Vector sums a + x·y whose product is used nowhere else: one Vector Math MULTIPLY_ADD
-    node instead of two (a float factor links into a vector socket as (s, s, s)). Maps the
-    sum to the product it absorbs."""
+    """Vector sums a + x·y (x, y vectors) whose product is used nowhere else: one Vector
+    Math MULTIPLY_ADD node instead of two. Maps the sum to the product it absorbs.
+
+    A SCALE (vector·float) is never fused: its float would link into a vector socket, and
+    Cycles inserts an implicit conversion node for that link, numbered after every node of
+    the tree. Cycles compiles nodes in number order as soon as their inputs are ready, so
+    every light's terms would be computed and held before the first sum could run: out of
+    SVM stack space at about 30 lights (measured)."""
     uses = Counter(id(a) for e in order for a in e.args)
     uses.update(id(e) for e in outputs)
     fused: dict[int, int] = {}
@@ -83,7 +88,7 @@ def _fusions(order: list[Expr], outputs: list[Expr]) -> dict[int, int]:
         if e.op != "ADD" or e.kind != VECTOR:
             continue
         for product in (e.args[1], e.args[0]):
-            if product.op in ("SCALE", "MULTIPLY") and product.kind == VECTOR \
+            if product.op == "MULTIPLY" and product.kind == VECTOR \
                     and uses[id(product)] == 1 and id(product) not in fused.values():
                 fused[id(e)] = id(product)
                 break

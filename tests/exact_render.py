@@ -9,7 +9,11 @@ pixel; that does not matter, the passes record where.)
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import os
 import tempfile
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -83,11 +87,51 @@ def _pass(channels: dict[str, np.ndarray], name: str, components: str) -> np.nda
     return np.stack(found, axis=-1)
 
 
+# Cycles compiles each material into SVM code with a fixed stack; a tree that needs more is
+# rendered wrong, and the only sign is this line on the process's stdout/stderr (5.0:
+# "ERROR Shader graph: out of SVM stack space, ...", 4.2: "Cycles: out of SVM stack space").
+SVM_STACK_ERROR = "out of SVM stack space"
+
+
+class RendererError(AssertionError):
+    """The renderer reported an error while rendering (the image cannot be trusted)."""
+
+
+@contextlib.contextmanager
+def process_output() -> Iterator[list[str]]:
+    """Capture what C code prints on file descriptors 1 and 2 (Cycles' messages) while the
+    block runs; the text is passed on to the original descriptors afterwards."""
+    libc = ctypes.CDLL(None)
+    captured: list[str] = []
+    with tempfile.TemporaryFile() as sink:
+        saved = [os.dup(1), os.dup(2)]
+        libc.fflush(None)
+        os.dup2(sink.fileno(), 1)
+        os.dup2(sink.fileno(), 2)
+        try:
+            yield captured
+        finally:
+            libc.fflush(None)
+            os.dup2(saved[0], 1)
+            os.dup2(saved[1], 2)
+            for fd in saved:
+                os.close(fd)
+            sink.seek(0)
+            data = sink.read()
+            os.write(1, data)
+            captured.append(data.decode(errors="replace"))
+
+
 def render(scene: bpy.types.Scene, path: Path | None = None) -> Render:
-    """Render the scene's camera view with Cycles and read the passes back."""
+    """Render the scene's camera view with Cycles and read the passes back. Raises
+    ``RendererError`` when Cycles reports that a shader did not fit its SVM stack."""
     path = path or Path(tempfile.mkdtemp()) / "render.exr"
     scene.render.filepath = str(path)
-    bpy.ops.render.render(write_still=True, scene=scene.name)
+    with process_output() as output:
+        bpy.ops.render.render(write_still=True, scene=scene.name)
+    errors = [line for line in output[0].splitlines() if SVM_STACK_ERROR in line]
+    if errors:
+        raise RendererError("Cycles: " + "; ".join(errors))
     channels = read_exr(path)
     combined = _pass(channels, "Combined", "RGBA")
     return Render(color=combined[..., :3], alpha=combined[..., 3],

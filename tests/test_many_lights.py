@@ -1,0 +1,74 @@
+"""Many lights on one material: the look stays exact and within Cycles' SVM stack.
+
+GL itself stops at 8 lights; the look must not. Cycles compiles a material into SVM code
+with a fixed stack (255 floats) and, when a tree needs more, prints "out of SVM stack space"
+and renders it wrong. ``exact_render.render`` raises on that message, so each render here
+checks both the pixels (against the float64 reference) and that Cycles reported no error.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import exact_render
+import numpy as np
+import pytest
+from scenes import GLScene
+
+pytestmark = pytest.mark.blender
+
+KINDS = ("POINT", "SPOT", "SUN")
+
+
+def _many_light_scene(count: int) -> GLScene:
+    """One shiny ball under ``count`` lights spread over the camera's half of the sky, every
+    one with specular, the point and spot lights with all three attenuation terms, the spots
+    aimed at the ball with a cone wide enough to reach all of it."""
+    s = GLScene(40, 30)
+    s.camera((0.0, -6.0, 0.0), lens=60.0)
+    s.set_scene(global_ambient=(0.02, 0.02, 0.02), clamp=False)
+    ball = s.material("Ball", ambient=(0.2, 0.2, 0.2), diffuse=(0.6, 0.5, 0.4),
+                      specular=(0.5, 0.5, 0.5), shininess=20.0)
+    s.sphere("Ball", ball, segments=32, rings=16)
+    level = 1.5 / count
+    golden = math.pi * (3.0 - math.sqrt(5.0))
+    for i in range(count):
+        y = -(i + 0.5) / count
+        r = math.sqrt(1.0 - y * y)
+        where = (5.0 * r * math.cos(golden * i), 5.0 * y - 1.0, 5.0 * r * math.sin(golden * i))
+        color = (level, level * (0.5 + 0.5 * (i % 2)), level * (0.3 + 0.7 * (i % 3 == 0)))
+        kind = KINDS[i % len(KINDS)]
+        values = dict(ambient=(0.1 * level,) * 3, diffuse=color, specular=color)
+        if kind == "SUN":
+            s.light("SUN", toward=where, **values)
+        else:
+            attenuation = dict(constant=0.5, linear=0.05, quadratic=0.01)
+            if kind == "SPOT":
+                s.light("SPOT", where, target=(0.0, 0.0, 0.0), cutoff_deg=30.0,
+                        spot_exponent=2.0, **values, **attenuation)
+            else:
+                s.light("POINT", where, **values, **attenuation)
+    return s
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("count", [32])
+def test_many_lights_render_exactly(gl, count):
+    s = _many_light_scene(count)
+    s.apply()
+    render = s.render()  # raises exact_render.RendererError on "out of SVM stack space"
+    comparison = s.compare(render)
+    print(f"{count} lights: max abs error {comparison.max_error:.3g}")
+    comparison.assert_matches(tolerance=1e-4, min_pixels=150)
+    # The last light shows: leaving it out changes the reference (every light is built).
+    lights = s.reference_dicts()[0]
+    without = s.reference_image(render, lights=lights[:-1])
+    assert np.nanmax(np.abs(comparison.expected - without)) > 1e-3
+
+
+def test_process_output_sees_what_c_code_prints(gl):
+    """The capture the SVM check relies on reads file descriptors, not Python's streams."""
+    with exact_render.process_output() as output:
+        os.write(2, f"Cycles: {exact_render.SVM_STACK_ERROR}, shader \"M\" too big.\n".encode())
+    assert exact_render.SVM_STACK_ERROR in output[0]
