@@ -131,9 +131,14 @@ def material_input(name: str, prefix: str = "m") -> Expr:
     return input_(f"{prefix}_{name}", MATERIAL_FIELDS[name])
 
 
-def light_term(index: int, light: LightFeatures, material: MaterialFeatures,
-               scene: SceneFeatures, surface: Surface, prefix: str = "m") -> Expr:
-    """att_i * spot_i * [ambient + diffuse + specular] of light i (§2.12.1)."""
+TERMS = ("ambient", "diffuse", "specular")  # the three terms of the bracket, in order
+
+
+def light_parts(index: int, light: LightFeatures, material: MaterialFeatures,
+                scene: SceneFeatures, surface: Surface, prefix: str = "m"
+                ) -> tuple[dict[str, Expr], Expr]:
+    """The bracket's terms of light i that are non-zero (by name, see :data:`TERMS`) and
+    the factor att_i * spot_i that scales them all (§2.12.1)."""
     def get(name: str) -> Expr:
         return light_input(index, name)
 
@@ -154,18 +159,18 @@ def light_term(index: int, light: LightFeatures, material: MaterialFeatures,
         d2 = labelled(dot(to_light, to_light), "d²") if k[2] else None
     n_dot_l = labelled(dot(n, l), "n·l")
 
-    bracket = const((0.0, 0.0, 0.0))
+    parts: dict[str, Expr] = {}
     if light.ambient and material.ambient:
-        bracket = bracket + terms.ambient(mat("ambient"), get("ambient"))
+        parts["ambient"] = terms.ambient(mat("ambient"), get("ambient"))
     if light.diffuse and material.diffuse:
-        bracket = bracket + terms.diffuse(n_dot_l, mat("diffuse"), get("diffuse"))
+        parts["diffuse"] = terms.diffuse(n_dot_l, mat("diffuse"), get("diffuse"))
     if light.specular and material.specular:
         if scene.specular_model == "BLINN":
             cosine = terms.blinn_cosine(n, l, surface.view)
         else:
             cosine = terms.phong_cosine(n, l, surface.view, n_dot_l)
         shininess = mat("shininess") if material.shininess else 0.0
-        bracket = bracket + terms.specular(cosine, n_dot_l, mat("specular"), get("specular"),
+        parts["specular"] = terms.specular(cosine, n_dot_l, mat("specular"), get("specular"),
                                            shininess)
 
     factor = const(1.0)
@@ -177,21 +182,43 @@ def light_term(index: int, light: LightFeatures, material: MaterialFeatures,
     if light.cone:
         exponent = get("spot_exponent") if light.spot_exponent else 0.0
         factor = factor * terms.spot_cone(l, get("axis"), get("cos_cutoff"), exponent)
-    return labelled(bracket * labelled(factor, "att·spot"), f"light {index}")
+    return parts, labelled(factor, "att·spot")
 
 
-def material_color(scene: SceneFeatures, material: MaterialFeatures,
-                   surface: Surface | None = None, prefix: str = "m") -> Expr:
-    """The lit colour of one material (§2.12.1), clamped to [0, 1] when the scene says so,
-    as GL clamps every colour after lighting (§2.12, "Clamping or Masking"). Material
-    inputs are named ``<prefix>_<field>``, so several materials can share one graph."""
-    surface = surface or Surface()
+def light_term(index: int, light: LightFeatures, material: MaterialFeatures,
+               scene: SceneFeatures, surface: Surface, prefix: str = "m") -> Expr:
+    """att_i * spot_i * [ambient + diffuse + specular] of light i (§2.12.1)."""
+    parts, factor = light_parts(index, light, material, scene, surface, prefix)
+    bracket = const((0.0, 0.0, 0.0))
+    for name in TERMS:
+        if name in parts:
+            bracket = bracket + parts[name]
+    return labelled(bracket * factor, f"light {index}")
+
+
+def base_color(scene: SceneFeatures, material: MaterialFeatures, prefix: str = "m") -> Expr:
+    """e_m + a_m * a_global: the part of the colour no light adds (§2.12.1)."""
     color = const((0.0, 0.0, 0.0))
     if material.emission:
         color = color + material_input("emission", prefix)
     if material.ambient and scene.global_ambient:
         color = color + labelled(
             material_input("ambient", prefix) * input_("global_ambient", VECTOR), "a_m·a_global")
+    return color
+
+
+def finished(scene: SceneFeatures, color: Expr) -> Expr:
+    """The colour clamped to [0, 1] when the scene says so, as GL clamps every colour after
+    lighting (§2.12, "Clamping or Masking")."""
+    return labelled(clamp01(color), "clamp") if scene.clamp else color
+
+
+def material_color(scene: SceneFeatures, material: MaterialFeatures,
+                   surface: Surface | None = None, prefix: str = "m") -> Expr:
+    """The lit colour of one material (§2.12.1). Material inputs are named
+    ``<prefix>_<field>``, so several materials can share one graph."""
+    surface = surface or Surface()
+    color = base_color(scene, material, prefix)
     for i, light in enumerate(scene.lights):
         color = color + light_term(i, light, material, scene, surface, prefix)
-    return labelled(clamp01(color), "clamp") if scene.clamp else color
+    return finished(scene, color)

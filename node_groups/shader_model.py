@@ -35,18 +35,89 @@ def model_group_name(scene: bpy.types.Scene, scene_features: model.SceneFeatures
     identity = repr((scene.name_full, scene_features, material_features,
                      [s.object.name_full for s in sources], [s.mode for s in sources]))
     digest = hashlib.sha1(identity.encode()).hexdigest()[:6]
-    terms_present = "".join(letter for letter, on in (
+    return f"{MODEL_PREFIX}{len(sources)} lights · {_terms_letters(material_features)} · {digest}"
+
+
+def _terms_letters(material_features: model.MaterialFeatures) -> str:
+    return "".join(letter for letter, on in (
         ("E", material_features.emission), ("A", material_features.ambient),
-        ("D", material_features.diffuse), ("S", material_features.specular)) if on)
-    return f"{MODEL_PREFIX}{len(sources)} lights · {terms_present or '-'} · {digest}"
+        ("D", material_features.diffuse), ("S", material_features.specular)) if on) or "-"
+
+
+# --- the term group: one light's contribution, shared by every light and material alike ---
+
+TERM_PREFIX = "GL Term · "
+# A term group's outputs: att·spot times each bracket term (model.TERMS), and their sum.
+TERM_OUTPUTS = {name: name.capitalize() for name in model.TERMS}
+_SURFACE_INPUTS = ("position", "normal", "view")
+SUM = "sum"  # the term group's input: the colour so far, to which its Color output adds
+
+
+def _term_socket(input_name: str) -> str:
+    """The term group's socket for a model input: "position", "light diffuse", "material
+    shininess" (light 0's inputs stand for whichever light the group node serves)."""
+    if input_name.startswith("L0_"):
+        return "light " + input_name[3:]
+    if input_name.startswith("m_"):
+        return "material " + input_name[2:]
+    return input_name
+
+
+def term_group_name(light: model.LightFeatures, material_features: model.MaterialFeatures,
+                    specular_model: str) -> str:
+    identity = repr((light, material_features, specular_model))
+    digest = hashlib.sha1(identity.encode()).hexdigest()[:6]
+    return (f"{TERM_PREFIX}{light.type.title()} · {_terms_letters(material_features)} · "
+            f"{digest}")
+
+
+def build_term_group(light: model.LightFeatures, material_features: model.MaterialFeatures,
+                     scene_features: model.SceneFeatures) -> bpy.types.NodeTree:
+    """att·spot·[a_m·a_l + (n⊙l) d_m·d_l + f (n⊙h)^s s_m·s_l] of one light (§2.12.1), from
+    the shading point (position, lighting normal, view vector), the material's values and
+    the light's fields. Every light with the same features under every material with the
+    same features uses this one group, so a material's tree holds one group node per light
+    and the nodes of each term exist once (Blender rebuilds a tree on every node added)."""
+    surface = model.Surface()
+    parts, factor = model.light_parts(0, light, material_features, scene_features, surface)
+    outputs = {TERM_OUTPUTS[name]: labelled(parts[name] * factor, name)
+               for name in model.TERMS if name in parts}
+    # The sum comes last: Blender 5.0 inlines groups for Cycles by evaluating each node's
+    # inputs last one first, and Cycles numbers (and so compiles) nodes in that order; with
+    # the sum last, light 0's term is compiled first, then its sum, then light 1's term...
+    outputs[COLOR] = labelled(model.light_term(
+        0, light, material_features, scene_features, surface) + input_(SUM, VECTOR), "Σ lights")
+    expressions = [e for e in outputs.values() if not e.is_const]
+    names = sorted(inputs_of(expressions), key=lambda n: (
+        n != SUM, n not in _SURFACE_INPUTS, not n.startswith("m_"), n))
+    kinds = {**{f"m_{f}": k for f, k in model.MATERIAL_FIELDS.items()},
+             **{f"L0_{f}": k for f, k in model.LIGHT_FIELDS.items()},
+             **dict.fromkeys((SUM, *_SURFACE_INPUTS), VECTOR)}
+    inputs = [SocketSpec(_term_socket(n), "vector" if kinds[n] == VECTOR else "float")
+              for n in names]
+    name = term_group_name(light, material_features, scene_features.specular_model)
+    tree = ensure_group(name, SHADER_TREE, inputs,
+                        [SocketSpec(o, "vector") for o in outputs])
+    group_in, group_out = group_io(tree, 0.0)
+    group_in.location = (-400.0, 0.0)
+    bind = {n: group_in.outputs[_term_socket(n)] for n in names}
+    emitted = emit(tree, list(outputs.values()), bind, origin=(-200.0, 0.0))
+    right = max((n.location.x for n in emitted.nodes), default=0.0)
+    group_out.location = (right + 250.0, 0.0)
+    for output, source in zip(outputs, emitted.sources, strict=True):
+        connect(tree, source, group_out.inputs[output])
+    return tree
 
 
 def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeatures,
                       material_features: model.MaterialFeatures,
                       sources: list[LightSource], cache: dict[str, bpy.types.NodeTree]
                       ) -> bpy.types.NodeTree:
-    """Get or rebuild the model group for these features. ``cache`` holds the source
-    groups already built in this pass."""
+    """Get or rebuild the model group for these features: the shading point, then per light
+    its source group, its term group and one sum, in that order (Cycles compiles nodes in
+    tree order as their inputs get ready, so one light's values are alive at a time and the
+    SVM stack stays small at any light count). ``cache`` holds the groups already built in
+    this pass."""
     surface = model.Surface()
     raw_normal = input_("raw_normal", VECTOR)
     backfacing = input_("backfacing", "float")
@@ -57,8 +128,26 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
         surface.view = input_("incoming", VECTOR)
     else:
         surface.view = input_("view_axis", VECTOR)
-    color = model.material_color(scene_features, material_features, surface)
-    needed = inputs_of([color])
+    # A light that adds nothing to this material (its terms all fold to 0) gets no nodes.
+    lit = [(source, light) for source, light in zip(sources, scene_features.lights, strict=True)
+           if not model.light_term(0, light, material_features, scene_features,
+                                   model.Surface()).is_const]
+    term_groups, term_inputs = [], []
+    for _, light in lit:
+        name = term_group_name(light, material_features, scene_features.specular_model)
+        if name not in cache:
+            cache[name] = build_term_group(light, material_features, scene_features)
+        group = cache[name]
+        term_groups.append(group)
+        term_inputs.append([item.name for item in group.interface.items_tree
+                            if item.item_type == "SOCKET" and item.in_out == "INPUT"])
+    base = model.base_color(scene_features, material_features)
+    wanted = {f"m_{n[len('material '):]}" for names in term_inputs for n in names
+              if n.startswith("material ")}
+    needed = inputs_of([base]) | wanted
+    point = {"position": surface.position, "normal": surface.normal, "view": surface.view}
+    used_point = [n for n in _SURFACE_INPUTS if any(n in names for names in term_inputs)]
+    needed |= inputs_of([point[n] for n in used_point])
 
     inputs = _material_sockets(needed)
     name = model_group_name(scene, scene_features, material_features, sources)
@@ -76,13 +165,37 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
                     raw_normal=geometry.outputs["Normal"],
                     backfacing=geometry.outputs["Backfacing"],
                     incoming=geometry.outputs["Incoming"])
+    bind.update(bind_sources(tree, scene, [], needed, cache))  # the scene's source group
 
-    bind.update(bind_sources(tree, scene, sources, needed, cache))
-
-    emitted = emit(tree, [color], bind, origin=(-400.0, 0.0))
-    right = max((n.location.x for n in emitted.nodes), default=0.0)
-    group_out.location = (right + 250.0, 0.0)
-    connect(tree, emitted.sources[0], group_out.inputs[COLOR])
+    shared = emit(tree, [base] + [point[n] for n in used_point], bind, origin=(-400.0, 0.0))
+    at_point = dict(zip(used_point, shared.sources[1:], strict=True))
+    color = shared.sources[0]
+    x = max((n.location.x for n in shared.nodes), default=0.0) + 250.0
+    for i, ((source, _), group, names) in enumerate(zip(lit, term_groups, term_inputs,
+                                                        strict=True)):
+        light_sockets = bind_sources(tree, scene, [source], {
+            f"L0_{n[len('light '):]}" for n in names if n.startswith("light ")}, cache)
+        term = tree.nodes.new("ShaderNodeGroup")
+        term.node_tree = group
+        term.label = f"{source.object.name} (term)"
+        term.location = (x + 250.0 * i, -300.0)
+        for socket_name in names:
+            if socket_name.startswith("light "):
+                value = light_sockets[f"L0_{socket_name[len('light '):]}"]
+            elif socket_name.startswith("material "):
+                value = bind[f"m_{socket_name[len('material '):]}"]
+            elif socket_name == SUM:
+                value = color
+            else:
+                value = at_point[socket_name]
+            connect(tree, value, term.inputs[socket_name])
+        color = term.outputs[COLOR]
+    if scene_features.clamp:
+        clamp = emit(tree, [model.finished(scene_features, input_("sum", VECTOR))],
+                     {"sum": color}, origin=(x + 250.0 * len(lit), 0.0))
+        color = clamp.sources[0]
+    group_out.location = (x + 250.0 * (len(lit) + 2), 0.0)
+    connect(tree, color, group_out.inputs[COLOR])
     return tree
 
 

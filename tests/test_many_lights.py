@@ -53,7 +53,7 @@ def _many_light_scene(count: int) -> GLScene:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("count", [32])
+@pytest.mark.parametrize("count", [32, 64, 128])
 def test_many_lights_render_exactly(gl, count):
     s = _many_light_scene(count)
     s.apply()

@@ -57,12 +57,12 @@ def test_diffuse_directional_has_no_spot_attenuation_or_specular_nodes(gl):
     assert "LESS_THAN" not in ops  # no cone
     assert "DIVIDE" not in ops and "LENGTH" not in ops  # no attenuation
     assert "POWER" not in ops and "GREATER_THAN" not in ops  # no specular
-    # Geometry, the light's axis and colour, the scene's ambient, 8 operations (7 Math, the
-    # diffuse sum fused into one MULTIPLY_ADD; 1 Mix), Emission and the Output: within the
-    # "at most 15 nodes" of a diffuse material under one directional light.
-    assert len(ops) == 7  # and the clamp (a Mix node)
-    assert ops.count("MULTIPLY_ADD") == 2  # the front-face sign and a_m·a_g + diffuse
-    assert material.gl_lighting.node_count == 14
+    # Geometry, the light's axis and colour, the scene's ambient, 9 operations (8 Math, 1
+    # Mix), Emission and the Output: the "at most 15 nodes" of a diffuse material under one
+    # directional light. (The diffuse SCALE is not fused into the sum: see node_builder.)
+    assert len(ops) == 8  # and the clamp (a Mix node)
+    assert ops.count("MULTIPLY_ADD") == 1  # the front-face sign
+    assert material.gl_lighting.node_count == 15
 
 
 def test_adding_and_removing_a_spot_light_rebuilds_the_tree(gl):
