@@ -14,7 +14,7 @@ import bpy
 from ..node_groups import interface
 from ..node_groups.model import MaterialFeatures
 from ..node_groups.parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS
-from ..node_groups.shader_model import MODEL_PREFIX, TERM_PREFIX, build_model_group
+from ..node_groups.shader_model import CHUNK_PREFIX, MODEL_PREFIX, TERM_PREFIX, build_model_group
 from ..node_groups.sources import LIGHT_PREFIX, SCENE_PREFIX
 from ..node_groups.vertex_model import (
     ATTRIBUTE_PREFIX,
@@ -266,8 +266,8 @@ def revert(scene: bpy.types.Scene) -> Report:
     return report
 
 
-GL_GROUP_PREFIXES = (MODEL_PREFIX, TERM_PREFIX, LIGHT_PREFIX, SCENE_PREFIX, VERTEX_PREFIX,
-                     OBJECT_PREFIX, ATTRIBUTE_PREFIX)
+GL_GROUP_PREFIXES = (MODEL_PREFIX, CHUNK_PREFIX, TERM_PREFIX, LIGHT_PREFIX, SCENE_PREFIX,
+                     VERTEX_PREFIX, OBJECT_PREFIX, ATTRIBUTE_PREFIX)
 
 
 def remove_unused_groups() -> None:

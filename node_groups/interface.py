@@ -78,6 +78,26 @@ def _apply_spec(item, spec: SocketSpec) -> None:
         item.max_value = spec.max
 
 
+# Custom property: what a group was built from. A group whose recorded signature equals the
+# one a pass would build it from is reused as it is (re-apply with nothing changed rebuilds
+# nothing). Bump BUILD_VERSION when what a signature describes is built differently.
+SIGNATURE_KEY = "gl_lighting_signature"
+BUILD_VERSION = 1
+
+
+def built(name: str, tree_type: str, signature: str) -> bpy.types.NodeTree | None:
+    """The group called ``name`` if it was built from exactly ``signature``, else None."""
+    tree = bpy.data.node_groups.get(name)
+    if tree is not None and tree.bl_idname == tree_type and tree.library is None \
+            and tree.get(SIGNATURE_KEY) == f"{BUILD_VERSION}:{signature}":
+        return tree
+    return None
+
+
+def mark_built(tree: bpy.types.NodeTree, signature: str) -> None:
+    tree[SIGNATURE_KEY] = f"{BUILD_VERSION}:{signature}"
+
+
 # Groups rebuilt in this pass while in use: (the one in use, its fresh replacement, name).
 _pending: list[tuple[bpy.types.NodeTree, bpy.types.NodeTree, str]] = []
 
@@ -109,6 +129,7 @@ def ensure_group(name: str, tree_type: str, inputs: list[SocketSpec],
             _apply_spec(item, spec)
     if tree.animation_data is not None:
         tree.animation_data_clear()
+    tree.pop(SIGNATURE_KEY, None)
     tree.nodes.clear()
     return tree
 

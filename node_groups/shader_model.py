@@ -10,9 +10,9 @@ import bpy
 
 from . import model, terms
 from .expr import VECTOR, input_, inputs_of, labelled, normalize
-from .interface import SocketSpec, ensure_group, group_io
+from .interface import SocketSpec, built, ensure_group, group_io, mark_built
 from .node_builder import connect, emit
-from .sources import SHADER_TREE, LightSource, bind_sources
+from .sources import SHADER_TREE, LightSource, bind_sources, light_signature, scene_signature
 
 MODEL_PREFIX = "GL Model · "
 COLOR = "Color"
@@ -78,6 +78,11 @@ def build_term_group(light: model.LightFeatures, material_features: model.Materi
     the light's fields. Every light with the same features under every material with the
     same features uses this one group, so a material's tree holds one group node per light
     and the nodes of each term exist once (Blender rebuilds a tree on every node added)."""
+    name = term_group_name(light, material_features, scene_features.specular_model)
+    signature = repr((light, material_features, scene_features.specular_model))
+    existing = built(name, SHADER_TREE, signature)
+    if existing is not None:
+        return existing
     surface = model.Surface()
     parts, factor = model.light_parts(0, light, material_features, scene_features, surface)
     outputs = {TERM_OUTPUTS[name]: labelled(parts[name] * factor, name)
@@ -95,7 +100,6 @@ def build_term_group(light: model.LightFeatures, material_features: model.Materi
              **dict.fromkeys((SUM, *_SURFACE_INPUTS), VECTOR)}
     inputs = [SocketSpec(_term_socket(n), "vector" if kinds[n] == VECTOR else "float")
               for n in names]
-    name = term_group_name(light, material_features, scene_features.specular_model)
     tree = ensure_group(name, SHADER_TREE, inputs,
                         [SocketSpec(o, "vector") for o in outputs])
     group_in, group_out = group_io(tree, 0.0)
@@ -106,6 +110,7 @@ def build_term_group(light: model.LightFeatures, material_features: model.Materi
     group_out.location = (right + 250.0, 0.0)
     for output, source in zip(outputs, emitted.sources, strict=True):
         connect(tree, source, group_out.inputs[output])
+    mark_built(tree, signature)
     return tree
 
 
@@ -149,8 +154,13 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
     used_point = [n for n in _SURFACE_INPUTS if any(n in names for names in term_inputs)]
     needed |= inputs_of([point[n] for n in used_point])
 
-    inputs = _material_sockets(needed)
     name = model_group_name(scene, scene_features, material_features, sources)
+    signature = repr((scene_signature(scene), scene_features, material_features,
+                      [light_signature(s) for s in sources]))
+    existing = built(name, SHADER_TREE, signature)
+    if existing is not None:
+        return existing
+    inputs = _material_sockets(needed)
     tree = ensure_group(name, SHADER_TREE, inputs, [SocketSpec(COLOR, "color", "GL lit colour")])
     tree[FEATURES_KEY] = repr((scene_features, material_features))
     group_in, group_out = group_io(tree, 0.0)
@@ -168,34 +178,80 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
     bind.update(bind_sources(tree, scene, [], needed, cache))  # the scene's source group
 
     shared = emit(tree, [base] + [point[n] for n in used_point], bind, origin=(-400.0, 0.0))
-    at_point = dict(zip(used_point, shared.sources[1:], strict=True))
+    values: dict[str, object] = {n: bind[f"m_{n[len('material '):]}"] for n in
+                                 {n for names in term_inputs for n in names}
+                                 if n.startswith("material ")}
+    values.update(zip(used_point, shared.sources[1:], strict=True))
     color = shared.sources[0]
     x = max((n.location.x for n in shared.nodes), default=0.0) + 250.0
-    for i, ((source, _), group, names) in enumerate(zip(lit, term_groups, term_inputs,
-                                                        strict=True)):
+    lights = list(zip([source for source, _ in lit], term_groups, term_inputs, strict=True))
+    chunks = [lights[i:i + LIGHTS_PER_CHUNK] for i in range(0, len(lights), LIGHTS_PER_CHUNK)]
+    for i, chunk in enumerate(chunks):
+        group = _chunk_group(scene, chunk, cache)
+        node = tree.nodes.new("ShaderNodeGroup")
+        node.node_tree = group
+        node.label = f"lights {i * LIGHTS_PER_CHUNK + 1}–{i * LIGHTS_PER_CHUNK + len(chunk)}"
+        node.location = (x + 250.0 * i, 0.0)
+        for socket in node.inputs:
+            connect(tree, color if socket.name == SUM else values[socket.name], socket)
+        color = node.outputs[COLOR]
+    x += 250.0 * len(chunks)
+    if scene_features.clamp:
+        clamp = emit(tree, [model.finished(scene_features, input_("sum", VECTOR))],
+                     {"sum": color}, origin=(x, 0.0))
+        color = clamp.sources[0]
+    group_out.location = (x + 500.0, 0.0)
+    connect(tree, color, group_out.inputs[COLOR])
+    mark_built(tree, signature)
+    return tree
+
+
+# Lights per chunk group. Blender updates a whole tree on every node and link added from Python
+# (about 9 ms per link in a 128-light tree), so one tree holding every light costs the square
+# of the light count; trees of at most this many lights keep the build linear.
+LIGHTS_PER_CHUNK = 8
+CHUNK_PREFIX = "GL Sum · "
+
+
+def _chunk_group(scene: bpy.types.Scene, chunk: list, cache: dict[str, bpy.types.NodeTree]
+                 ) -> bpy.types.NodeTree:
+    """A group adding up to ``LIGHTS_PER_CHUNK`` lights into the sum: per light its source
+    group and its term group, chained through the sum. ``chunk`` is a list of (light
+    source, term group, term group input names)."""
+    identity = repr([(light_signature(source), group.name, names)
+                     for source, group, names in chunk] + [scene.name_full])
+    digest = hashlib.sha1(identity.encode()).hexdigest()[:8]
+    name = f"{CHUNK_PREFIX}{len(chunk)} lights · {digest}"
+    if name in cache:
+        return cache[name]
+    existing = built(name, SHADER_TREE, identity)
+    if existing is not None:
+        cache[name] = existing
+        return existing
+    shared = sorted({n for _, _, names in chunk for n in names if not n.startswith("light ")},
+                    key=lambda n: (n != SUM, n not in _SURFACE_INPUTS, n))
+    inputs = [SocketSpec(n, "float" if n == "material shininess" else "vector") for n in shared]
+    tree = cache[name] = ensure_group(name, SHADER_TREE, inputs, [SocketSpec(COLOR, "vector")])
+    group_in, group_out = group_io(tree, 250.0 * len(chunk))
+    color = group_in.outputs[SUM]
+    for i, (source, group, names) in enumerate(chunk):
         light_sockets = bind_sources(tree, scene, [source], {
             f"L0_{n[len('light '):]}" for n in names if n.startswith("light ")}, cache)
         term = tree.nodes.new("ShaderNodeGroup")
         term.node_tree = group
         term.label = f"{source.object.name} (term)"
-        term.location = (x + 250.0 * i, -300.0)
+        term.location = (250.0 * i, -300.0)
         for socket_name in names:
             if socket_name.startswith("light "):
                 value = light_sockets[f"L0_{socket_name[len('light '):]}"]
-            elif socket_name.startswith("material "):
-                value = bind[f"m_{socket_name[len('material '):]}"]
             elif socket_name == SUM:
                 value = color
             else:
-                value = at_point[socket_name]
+                value = group_in.outputs[socket_name]
             connect(tree, value, term.inputs[socket_name])
         color = term.outputs[COLOR]
-    if scene_features.clamp:
-        clamp = emit(tree, [model.finished(scene_features, input_("sum", VECTOR))],
-                     {"sum": color}, origin=(x + 250.0 * len(lit), 0.0))
-        color = clamp.sources[0]
-    group_out.location = (x + 250.0 * (len(lit) + 2), 0.0)
     connect(tree, color, group_out.inputs[COLOR])
+    mark_built(tree, identity)
     return tree
 
 

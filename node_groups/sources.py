@@ -13,7 +13,7 @@ from typing import Literal
 import bpy
 
 from .drivers import Var, drive, prop_path
-from .interface import SocketSpec, ensure_group, fit_name, group_io
+from .interface import SocketSpec, built, ensure_group, fit_name, group_io, mark_built
 from .model import LIGHT_FIELDS, LightFeatures
 from .parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS, by_name
 
@@ -97,12 +97,25 @@ def _color_driver(source: LightSource, field: str, node: bpy.types.Node) -> None
                   [Var("v", light, prop_path(_LIGHT[field].key, i))])
 
 
+def light_signature(source: LightSource) -> str:
+    """What a light's source group is built from: its features and mode, and the object and
+    Light data its drivers read (by identity: other data under the same name is rebuilt)."""
+    obj = source.object
+    return repr((source.features, source.mode, obj.name_full, obj.as_pointer(),
+                 obj.data.as_pointer()))
+
+
 def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.types.NodeTree:
-    """The source group of one light, with one output per field its terms read."""
+    """The source group of one light, with one output per field its terms read (reused
+    when it was built from the same signature)."""
     obj, light = source.object, source.object.data
+    name, signature = light_group_name(obj, tree_type), light_signature(source)
+    existing = built(name, tree_type, signature)
+    if existing is not None:
+        return existing
     fields = source.features.fields()
     outputs = [SocketSpec(f, _socket_kind(f)) for f in fields]  # type: ignore[arg-type]
-    tree = ensure_group(light_group_name(obj, tree_type), tree_type, [], outputs)
+    tree = ensure_group(name, tree_type, [], outputs)
     tree[OWNER_KEY] = obj.name
     _, group_out = group_io(tree, 200.0)
     for row, field in enumerate(fields):
@@ -136,7 +149,15 @@ def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.
                 drive(node.outputs[0], "default_value", -1, "v",
                       [Var("v", light, prop_path(_LIGHT[field].key))])
             tree.links.new(node.outputs[0], socket)
+    mark_built(tree, signature)
     return tree
+
+
+def scene_signature(scene: bpy.types.Scene) -> str:
+    """What a scene's source group is built from: the scene and the camera its drivers read."""
+    camera = scene.camera
+    return repr((scene.name_full, scene.as_pointer(),
+                 camera.as_pointer() if camera is not None else None))
 
 
 SCENE_OUTPUTS = [SocketSpec("global_ambient", "color"), SocketSpec("view_axis", "vector"),
@@ -147,7 +168,11 @@ def build_scene_group(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> b
     """The scene's source group: GL_LIGHT_MODEL_AMBIENT and the non-local viewer's
     direction, the camera's +Z axis (eye-space (0, 0, 1) in GL, §2.12.1), and the local
     viewer's eye, the camera's position (eye-space (0, 0, 0, 1))."""
-    tree = ensure_group(scene_group_name(scene, tree_type), tree_type, [], SCENE_OUTPUTS)
+    name, signature = scene_group_name(scene, tree_type), scene_signature(scene)
+    existing = built(name, tree_type, signature)
+    if existing is not None:
+        return existing
+    tree = ensure_group(name, tree_type, [], SCENE_OUTPUTS)
     tree[OWNER_KEY] = scene.name
     _, group_out = group_io(tree, 200.0)
     ambient = _combine(tree, 0.0, "global ambient")
@@ -165,6 +190,7 @@ def build_scene_group(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> b
             drive(eye.inputs[i], "default_value", -1, "v",
                   [Var("v", scene.camera, transform=f"LOC_{axis_name}")])
     tree.links.new(eye.outputs[0], group_out.inputs["eye"])
+    mark_built(tree, signature)
     return tree
 
 

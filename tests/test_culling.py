@@ -47,9 +47,15 @@ def _camera() -> None:
 
 
 def _light_names(material: bpy.types.Material) -> set[str]:
-    model = material.node_tree.nodes["GL Lighting"].node_tree
-    return {n.node_tree.name for n in model.nodes
-            if n.bl_idname == "ShaderNodeGroup" and n.node_tree.name.startswith("GL Light")}
+    """The light source groups the material's model group uses, at any depth."""
+    found: set[str] = set()
+    trees = [material.node_tree.nodes["GL Lighting"].node_tree]
+    while trees:
+        for node in trees.pop().nodes:
+            if node.bl_idname == "ShaderNodeGroup" and node.node_tree is not None:
+                found.add(node.node_tree.name)
+                trees.append(node.node_tree)
+    return {name for name in found if name.startswith("GL Light · ")}
 
 
 def test_a_spot_that_misses_an_object_leaves_its_tree_and_the_image_is_exact(gl):
