@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
+from dataclasses import dataclass
 
 import bpy
 from mathutils import Vector
@@ -51,35 +52,49 @@ def _world_sphere(objects: Iterable[bpy.types.Object]) -> tuple[Vector, float] |
     return (low + high) / 2, (high - low).length / 2
 
 
-def _light_colors(source: LightSource) -> tuple[tuple[float, ...], ...]:
+@dataclass(frozen=True)
+class LightFacts:
+    """What the bound reads of one light, read once per pass rather than once per
+    material (the values live in custom properties, which are slow to read)."""
+
+    colors: tuple[tuple[float, ...], ...]  # GL ambient, diffuse, specular
+    attenuation: tuple[float, float, float] | None  # k_c, k_l, k_q; None for a sun
+    spot_exponent: float
+    animated: bool
+
+
+def light_facts(source: LightSource) -> LightFacts:
     light = source.object.data
     if source.mode == "PHYSICAL":
         scale = math.pi if light.type == "SUN" else FOUR_PI_SQUARED
         power = light.energy * 2.0 ** getattr(light, "exposure", 0.0)
         value = tuple(c * power / scale for c in light.color)
-        return (0.0, 0.0, 0.0), value, value
-    return tuple(storage.get_value(light, _LIGHT[n])  # type: ignore[return-value]
-                 for n in ("ambient", "diffuse", "specular"))
-
-
-def _attenuation_max(source: LightSource, distance: float) -> float:
-    """1 / (k_c + k_l d + k_q d²) at the nearest distance; 0 where GL's denominator is 0
-    everywhere (Blender's DIVIDE by 0), infinity where it only vanishes at the light."""
-    light = source.object.data
-    if light.type == "SUN":
-        return 1.0
-    if source.mode == "PHYSICAL":
-        k = (0.0, 0.0, 1.0)
+        colors: tuple = ((0.0, 0.0, 0.0), value, value)
+        k: tuple | None = (0.0, 0.0, 1.0)
+        exponent = 0.0
     else:
+        colors = tuple(storage.get_value(light, _LIGHT[n])
+                       for n in ("ambient", "diffuse", "specular"))
         k = tuple(storage.get_value(light, _LIGHT[n]) for n in (
             "constant_attenuation", "linear_attenuation", "quadratic_attenuation"))
+        exponent = storage.get_value(light, _LIGHT["spot_exponent"])
+    return LightFacts(colors, None if light.type == "SUN" else k, exponent,  # type: ignore[arg-type]
+                      _animated(source.object) or _animated(light))
+
+
+def _attenuation_max(facts: LightFacts, distance: float) -> float:
+    """1 / (k_c + k_l d + k_q d²) at the nearest distance; 0 where GL's denominator is 0
+    everywhere (Blender's DIVIDE by 0), infinity where it only vanishes at the light."""
+    k = facts.attenuation
+    if k is None:
+        return 1.0
     if not any(k):
         return 0.0
     denominator = k[0] + k[1] * distance + k[2] * distance * distance
     return math.inf if denominator <= 0.0 else 1.0 / denominator
 
 
-def _spot_max(source: LightSource, center: Vector, radius: float) -> float:
+def _spot_max(source: LightSource, facts: LightFacts, center: Vector, radius: float) -> float:
     """The spot factor's maximum over the sphere (0 where the cone misses it)."""
     light = source.object.data
     if light.type != "SPOT":
@@ -96,43 +111,44 @@ def _spot_max(source: LightSource, center: Vector, radius: float) -> float:
     cos_max = math.cos(angle)
     if cos_max < math.cos(light.spot_size / 2) - CONE_MARGIN:
         return 0.0
-    exponent = 0.0 if source.mode == "PHYSICAL" else storage.get_value(
-        light, _LIGHT["spot_exponent"])
+    exponent = facts.spot_exponent
     return max(cos_max, 0.0) ** exponent if exponent else 1.0
 
 
-def contribution_bound(source: LightSource, material: bpy.types.Material, center: Vector,
-                       radius: float) -> float:
-    """The largest value light ``source`` can add to any channel of ``material`` within the
-    sphere."""
-    spot = _spot_max(source, center, radius)
+def contribution_bound(source: LightSource, facts: LightFacts, material_colors: list,
+                       center: Vector, radius: float) -> float:
+    """The largest value light ``source`` can add to any channel of a material with these
+    (ambient, diffuse, specular) colours within the sphere."""
+    spot = _spot_max(source, facts, center, radius)
     if spot == 0.0:
         return 0.0
     nearest = max((center - source.object.matrix_world.translation).length - radius, 0.0)
-    att = _attenuation_max(source, nearest)
+    att = _attenuation_max(facts, nearest)
     if att == 0.0:
         return 0.0
-    material_colors = [storage.get_value(material, _MATERIAL[n])
-                       for n in ("ambient", "diffuse", "specular")]
-    light_colors = _light_colors(source)
-    reflected = max(sum(m[c] * lc[c] for m, lc in zip(material_colors, light_colors,
+    reflected = max(sum(m[c] * lc[c] for m, lc in zip(material_colors, facts.colors,
                                                       strict=True)) for c in range(3))
     return att * spot * reflected
 
 
 def culled(sources: list[LightSource], material: bpy.types.Material,
-           objects: list[bpy.types.Object], tolerance: float) -> frozenset[int]:
-    """Indices of the lights to leave out of ``material``'s tree."""
+           objects: list[bpy.types.Object], tolerance: float,
+           facts: list[LightFacts] | None = None) -> frozenset[int]:
+    """Indices of the lights to leave out of ``material``'s tree. ``facts``: the sources'
+    ``light_facts``, when the caller culls many materials."""
     if not objects or _animated(material) or any(_animated(o) for o in objects):
         return frozenset()
     sphere = _world_sphere(objects)
     if sphere is None:
         return frozenset()
+    facts = facts if facts is not None else [light_facts(s) for s in sources]
+    material_colors = [storage.get_value(material, _MATERIAL[n])
+                       for n in ("ambient", "diffuse", "specular")]
     bounds = []
-    for i, source in enumerate(sources):
-        if _animated(source.object) or _animated(source.object.data):
+    for i, (source, fact) in enumerate(zip(sources, facts, strict=True)):
+        if fact.animated:
             continue
-        bounds.append((contribution_bound(source, material, *sphere), i))
+        bounds.append((contribution_bound(source, fact, material_colors, *sphere), i))
     dropped, budget = [], tolerance
     for bound, i in sorted(bounds):
         if bound == 0.0:

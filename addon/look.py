@@ -133,12 +133,15 @@ def plan(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
             if slot.material is not None:
                 users.setdefault(slot.material.name_full, []).append(obj)
     result = {}
+    culls = settings.shading == "PHONG" and settings.prune
+    facts = [culling.light_facts(s) for s in reading.sources] if culls else []
     for material in materials:
         features = scene_reader.material_features(material, settings.prune)
         dropped = frozenset()
-        if settings.shading == "PHONG" and settings.prune:
+        if culls:
             dropped = culling.culled(reading.sources, material,
-                                     users.get(material.name_full, []), settings.tolerance)
+                                     users.get(material.name_full, []), settings.tolerance,
+                                     facts)
         result[material.name_full] = (features, dropped)
     return result
 
@@ -169,10 +172,11 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
             key = planned[material.name_full]
             if key not in models:
                 material_features, dropped = key
-                kept = [s for i, s in enumerate(reading.sources) if i not in dropped]
-                lit = replace(reading.features,
-                                          lights=tuple(s.features for s in kept))
-                models[key] = build_model_group(scene, lit, material_features, kept, cache)
+                slots = [i for i in range(len(reading.sources)) if i not in dropped]
+                kept = [reading.sources[i] for i in slots]
+                lit = replace(reading.features, lights=tuple(s.features for s in kept))
+                models[key] = build_model_group(scene, lit, material_features, kept, cache,
+                                                slots)
             material_tree.apply(material, models[key])
         for obj in objects:
             vertex_shading.remove_modifier(obj)

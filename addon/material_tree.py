@@ -83,6 +83,24 @@ def _remove_owned_drivers(tree: bpy.types.NodeTree, nodes) -> None:
         tree.animation_data.drivers.remove(fcurve)
 
 
+def _input_names(group: bpy.types.NodeTree | None) -> list[str]:
+    if group is None:
+        return []
+    return [item.name for item in group.interface.items_tree
+            if item.item_type == "SOCKET" and item.in_out == "INPUT"]
+
+
+def _fully_driven(tree: bpy.types.NodeTree, group: bpy.types.Node) -> bool:
+    """Whether every input of the model group node has its drivers (3 for a colour)."""
+    if tree.animation_data is None:
+        return False
+    prefix = f'nodes["{group.name}"].inputs['
+    driven = {(fc.data_path, fc.array_index) for fc in tree.animation_data.drivers
+              if fc.data_path.startswith(prefix) and fc.is_valid}
+    wanted = sum(3 if _PARAMS[s.name].is_color else 1 for s in group.inputs)
+    return len(driven) == wanted
+
+
 def apply(material: bpy.types.Material, model_group: bpy.types.NodeTree) -> None:
     """Give ``material`` the GL look computed by ``model_group`` (again: update in place)."""
     check_editable(material)
@@ -102,6 +120,14 @@ def apply(material: bpy.types.Material, model_group: bpy.types.NodeTree) -> None
         for i, node in enumerate((group, emission, output)):
             node.location = (right + 250.0 * i, 300.0)
 
+    if len(nodes) == 3 and _fully_driven(tree, group):
+        # Applied already (re-apply, or a light culled in or out): the drivers, which name
+        # the group node's inputs by index, stay valid while the inputs keep their order.
+        if group.node_tree is model_group:
+            return
+        if _input_names(group.node_tree) == _input_names(model_group):
+            group.node_tree = model_group
+            return
     _remove_owned_drivers(tree, (group,))
     if group.node_tree is not model_group:
         group.node_tree = model_group

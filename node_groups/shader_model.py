@@ -116,13 +116,20 @@ def build_term_group(light: model.LightFeatures, material_features: model.Materi
 
 def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeatures,
                       material_features: model.MaterialFeatures,
-                      sources: list[LightSource], cache: dict[str, bpy.types.NodeTree]
-                      ) -> bpy.types.NodeTree:
-    """Get or rebuild the model group for these features: the shading point, then per light
-    its source group, its term group and one sum, in that order (Cycles compiles nodes in
-    tree order as their inputs get ready, so one light's values are alive at a time and the
-    SVM stack stays small at any light count). ``cache`` holds the groups already built in
-    this pass."""
+                      sources: list[LightSource], cache: dict[str, bpy.types.NodeTree],
+                      slots: list[int] | None = None) -> bpy.types.NodeTree:
+    """Get or rebuild the model group for these features: the shading point, then the
+    lights in chained groups of ``LIGHTS_PER_CHUNK`` (per light its source group and its
+    term group, which adds into the sum). ``slots`` gives each source's place among the
+    scene's lights (default: its index); a chunk holds the slots 8k to 8k + 7 that are
+    present, so culling one light in or out changes one chunk. ``cache`` holds the groups
+    already built in this pass."""
+    name = model_group_name(scene, scene_features, material_features, sources)
+    signature = repr((scene_signature(scene), scene_features, material_features,
+                      [light_signature(s) for s in sources]))
+    existing = built(name, SHADER_TREE, signature)
+    if existing is not None:
+        return existing
     surface = model.Surface()
     raw_normal = input_("raw_normal", VECTOR)
     backfacing = input_("backfacing", "float")
@@ -134,15 +141,17 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
     else:
         surface.view = input_("view_axis", VECTOR)
     # A light that adds nothing to this material (its terms all fold to 0) gets no nodes.
-    lit = [(source, light) for source, light in zip(sources, scene_features.lights, strict=True)
+    slots = list(range(len(sources))) if slots is None else slots
+    lit = [(source, light, slot) for source, light, slot
+           in zip(sources, scene_features.lights, slots, strict=True)
            if not model.light_term(0, light, material_features, scene_features,
                                    model.Surface()).is_const]
     term_groups, term_inputs = [], []
-    for _, light in lit:
-        name = term_group_name(light, material_features, scene_features.specular_model)
-        if name not in cache:
-            cache[name] = build_term_group(light, material_features, scene_features)
-        group = cache[name]
+    for _, light, _ in lit:
+        term_name = term_group_name(light, material_features, scene_features.specular_model)
+        if term_name not in cache:
+            cache[term_name] = build_term_group(light, material_features, scene_features)
+        group = cache[term_name]
         term_groups.append(group)
         term_inputs.append([item.name for item in group.interface.items_tree
                             if item.item_type == "SOCKET" and item.in_out == "INPUT"])
@@ -154,12 +163,6 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
     used_point = [n for n in _SURFACE_INPUTS if any(n in names for names in term_inputs)]
     needed |= inputs_of([point[n] for n in used_point])
 
-    name = model_group_name(scene, scene_features, material_features, sources)
-    signature = repr((scene_signature(scene), scene_features, material_features,
-                      [light_signature(s) for s in sources]))
-    existing = built(name, SHADER_TREE, signature)
-    if existing is not None:
-        return existing
     inputs = _material_sockets(needed)
     tree = ensure_group(name, SHADER_TREE, inputs, [SocketSpec(COLOR, "color", "GL lit colour")])
     tree[FEATURES_KEY] = repr((scene_features, material_features))
@@ -184,13 +187,14 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
     values.update(zip(used_point, shared.sources[1:], strict=True))
     color = shared.sources[0]
     x = max((n.location.x for n in shared.nodes), default=0.0) + 250.0
-    lights = list(zip([source for source, _ in lit], term_groups, term_inputs, strict=True))
-    chunks = [lights[i:i + LIGHTS_PER_CHUNK] for i in range(0, len(lights), LIGHTS_PER_CHUNK)]
-    for i, chunk in enumerate(chunks):
+    chunks: dict[int, list] = {}
+    for (source, _, slot), group, names in zip(lit, term_groups, term_inputs, strict=True):
+        chunks.setdefault(slot // LIGHTS_PER_CHUNK, []).append((source, group, names))
+    for i, chunk in enumerate(chunks.values()):
         group = _chunk_group(scene, chunk, cache)
         node = tree.nodes.new("ShaderNodeGroup")
         node.node_tree = group
-        node.label = f"lights {i * LIGHTS_PER_CHUNK + 1}–{i * LIGHTS_PER_CHUNK + len(chunk)}"
+        node.label = ", ".join(source.object.name for source, _, _ in chunk)
         node.location = (x + 250.0 * i, 0.0)
         for socket in node.inputs:
             connect(tree, color if socket.name == SUM else values[socket.name], socket)
