@@ -46,12 +46,16 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+import bench_scaling  # a sibling module: this file runs as a script from tools/
+
 ROOT = Path(__file__).resolve().parent.parent
 LIGHT_COUNTS = (1, 2, 4, 8, 16, 32)
 TOLERANCES = (0.0, 1 / 4096, 1 / 1024, 1 / 256)
-SECTIONS = ("nodes", "render", "lights", "eevee", "prune", "vertex", "apply", "tolerance")
+SECTIONS = ("nodes", "render", "lights", "eevee", "prune", "vertex", "apply", "tolerance",
+            "scaling")
 # Targets of issue 6, for 8 lights: GL ≤ 1.25 × floor, GL ≤ Workbench, PBR ≥ 25 × GL.
 FLOOR_LIMIT, PBR_LIMIT = 1.25, 25.0
+FAIR_FLOOR_LIMIT = 2.0  # issue 12's target against the fair floor (long-term goal 1.25)
 
 Json = dict[str, Any]
 
@@ -138,6 +142,9 @@ JOBS: dict[str, Callable[..., Json]] = {}
 def job(function: Callable[..., Json]) -> Callable[..., Json]:
     JOBS[function.__name__] = function
     return function
+
+
+job(bench_scaling.scaling)
 
 
 def _bpy():
@@ -472,11 +479,12 @@ def render(variant: str, repeats: int, pbr_samples: int = 128) -> Json:
     elif variant == "emission":
         bench_scenes.use_emission_floor(scene)
         set_cycles(scene)
-        rows.append({"key": "emission", "label": "floor: plain Emission material, Cycles 1 spp",
+        rows.append({"key": "emission", "label": "old floor: plain Emission, sampling Auto",
                      **render_repeated(scene, path, repeats)})
+        # The fair floor renders as the look does: apply turns emission sampling off.
         set_emission_sampling(scene, "NONE")
         rows.append({"key": "emission_no_emission_sampling",
-                     "label": "floor, Emission Sampling None (strict floor)",
+                     "label": "fair floor: plain Emission, sampling None (as the look)",
                      **render_repeated(scene, path, repeats)})
     elif variant == "workbench":
         scene.render.engine = "BLENDER_WORKBENCH"
@@ -927,6 +935,10 @@ def plan(config: Config, only: set[str], run: Runner) -> Json:
                                materials=config.apply_materials, lights=8, repeats=r)
     if "tolerance" in only:
         results["tolerance"] = run("tolerance", repeats=r, tolerances=list(TOLERANCES))
+    if "scaling" in only:
+        results["scaling"] = {f"{o}/{m}/{n}": run("scaling", label=f"scaling:{o}-{m}-{n}",
+                                                  objects=o, materials=m, lights=n)
+                              for o, m, n in bench_scaling.LIGHT_SWEEP + bench_scaling.OBJECT_SWEEP}
     return results
 
 
@@ -1030,7 +1042,9 @@ def targets(rows: dict[str, Json]) -> list[Json]:
                    f"{1 / margin:.2f}× short of it"))
         out.append({"target": name, "value": value, "limit": limit, "met": met, "text": text})
 
-    add("GL look / constant-emission floor (Cycles, 8 lights)", ratio("gl", "emission"),
+    add("GL look / fair floor (constant Emission, emission sampling off; 8 lights)",
+        ratio("gl", "emission_no_emission_sampling"), FAIR_FLOOR_LIMIT, True, "×")
+    add("GL look / old floor (emission sampling Auto; for the history)", ratio("gl", "emission"),
         FLOOR_LIMIT, True, "×")
     add("GL look / Workbench", ratio("gl", "workbench"), 1.0, True, "×")
     add("Cycles physically based (128 spp) / GL look", ratio("pbr", "gl"), PBR_LIMIT, False,
@@ -1334,6 +1348,7 @@ def main(argv: list[str] | None = None) -> int:
     print_vertex(results)
     print_apply(results)
     print_tolerance(results)
+    bench_scaling.print_scaling(results)
     print(f"\ntotal {header['total_s']:.0f} s")
 
     document = {"header": header, "targets": targets(render_rows(results)),
