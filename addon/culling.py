@@ -21,8 +21,9 @@ from dataclasses import dataclass
 import bpy
 from mathutils import Vector
 
-from ..node_groups.parameters import LIGHT_PARAMETERS, MATERIAL_PARAMETERS, by_name
-from ..node_groups.sources import FOUR_PI_SQUARED, LightSource
+from ..node_groups.equation.parameters import LIGHT_PARAMETERS, MATERIAL_PARAMETERS, by_name
+from ..node_groups.equation.physical import gl_color_from_physical
+from ..node_groups.sources import LightSource
 from . import storage
 
 _LIGHT = by_name(LIGHT_PARAMETERS)
@@ -66,9 +67,8 @@ class LightFacts:
 def light_facts(source: LightSource) -> LightFacts:
     light = source.object.data
     if source.mode == "PHYSICAL":
-        scale = math.pi if light.type == "SUN" else FOUR_PI_SQUARED
-        power = light.energy * 2.0 ** getattr(light, "exposure", 0.0)
-        value = tuple(c * power / scale for c in light.color)
+        value = gl_color_from_physical(light.type, tuple(light.color), light.energy,
+                                       getattr(light, "exposure", 0.0))
         colors: tuple = ((0.0, 0.0, 0.0), value, value)
         k: tuple | None = (0.0, 0.0, 1.0)
         exponent = 0.0

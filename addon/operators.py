@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import bpy
 
-from . import look, sync
+from ..node_groups.equation.parameters import SHADING_MODES
+from . import checks, look, sync
 from .reporting import send_notes
 
 
@@ -45,6 +46,10 @@ class GL_LIGHTING_OT_revert(bpy.types.Operator):
     bl_label = "Revert GL Look"
     bl_options = {"REGISTER", "UNDO"}
 
+    @classmethod
+    def poll(cls, context: bpy.types.Context) -> bool:
+        return checks.look_applied(cls, context)
+
     def execute(self, context: bpy.types.Context) -> set[str]:
         report = look.revert(context.scene)
         if not report.materials and not report.skipped:
@@ -64,19 +69,11 @@ class GL_LIGHTING_OT_set_shading(bpy.types.Operator):
 
     mode: bpy.props.EnumProperty(
         name="Shading", default="PHONG",
-        items=[("FLAT", "Flat", "GL_FLAT: one colour per face, lit at its centre"),
-               ("GOURAUD", "Gouraud", "GL_SMOOTH: lit per vertex, colours interpolated"),
-               ("PHONG", "Phong", "Lit per pixel with the interpolated normal")])
+        items=SHADING_MODES)
 
     def execute(self, context: bpy.types.Context) -> set[str]:
         scene = context.scene
         settings = scene.gl_lighting
-        if settings.is_applied:
-            try:
-                look.check_scene(scene)
-            except look.LookError as error:
-                self.report({"ERROR"}, str(error))
-                return {"CANCELLED"}
         settings.shading = self.mode  # its update rebuilds an applied scene
         if settings.is_applied:
             self.report({"INFO"}, f"GL Lighting: {self.mode.lower()} shading")
@@ -86,6 +83,21 @@ class GL_LIGHTING_OT_set_shading(bpy.types.Operator):
         return {"FINISHED"}
 
 
-classes = (GL_LIGHTING_OT_apply, GL_LIGHTING_OT_revert, GL_LIGHTING_OT_set_shading)
+class GL_LIGHTING_OT_report_failure(bpy.types.Operator):
+    """Show why the GL look could not be updated (the live sync reports through it)"""
+
+    bl_idname = "gl_lighting.report_failure"
+    bl_label = "GL Lighting Not Updated"
+    bl_options = {"INTERNAL"}
+
+    message: bpy.props.StringProperty(name="Message")
+
+    def execute(self, context: bpy.types.Context) -> set[str]:
+        self.report({"ERROR"}, self.message)
+        return {"FINISHED"}
+
+
+classes = (GL_LIGHTING_OT_apply, GL_LIGHTING_OT_revert, GL_LIGHTING_OT_set_shading,
+           GL_LIGHTING_OT_report_failure)
 
 register, unregister = bpy.utils.register_classes_factory(classes)

@@ -10,14 +10,14 @@ from __future__ import annotations
 
 import bpy
 
-from ..node_groups.parameters import (
+from ..node_groups.equation.parameters import (
     LIGHT_PARAMETERS,
     MATERIAL_PARAMETERS,
     SCENE_PARAMETERS,
     Parameter,
     by_name,
 )
-from . import look, material_tree, scene_reader
+from . import look, material_tree, scene_reader, sync
 from .compare import ui as compare_ui
 
 GL_MAX_LIGHTS = 8  # GL_MAX_LIGHTS of OpenGL 1.x (at least 8)
@@ -82,8 +82,9 @@ class SCENE_PT_gl_lighting(PropertiesPanel, bpy.types.Panel):
         applied = len(look.applied_materials(scene))
         layout.label(text=f"Applied to {applied} material(s)" if applied else "Not applied",
                      icon="CHECKMARK" if applied else "DOT")
-        if scene.camera is None and not settings.local_viewer:
-            layout.label(text="No camera: add one or turn on Local Viewer", icon="ERROR")
+        failure = sync.failure(scene)
+        if failure:
+            layout.label(text=failure, icon="ERROR")
 
         layout.use_property_split = True
         layout.use_property_decorate = False
@@ -199,6 +200,28 @@ class MATERIAL_PT_gl_lighting(PropertiesPanel, bpy.types.Panel):
             col.label(text="GL look not applied to this material", icon="DOT")
 
 
-classes = (SCENE_PT_gl_lighting, DATA_PT_gl_lighting_light, MATERIAL_PT_gl_lighting)
+class OBJECT_PT_gl_lighting(PropertiesPanel, bpy.types.Panel):
+    """The object's own GL shading (glShadeModel is set per draw call)"""
+
+    bl_context = "object"
+
+    @classmethod
+    def poll(cls, context: bpy.types.Context) -> bool:
+        obj = getattr(context, "object", None)
+        return obj is not None and obj.type in look.SURFACE_TYPES
+
+    def draw(self, context: bpy.types.Context) -> None:
+        layout = self.layout
+        obj = context.object
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.prop(obj.gl_lighting, "shading")
+        if obj.type not in look.PER_VERTEX_TYPES and obj.gl_lighting.shading in {"FLAT",
+                                                                              "GOURAUD"}:
+            layout.label(text=f"A {obj.type.lower()} is lit per pixel", icon="INFO")
+
+
+classes = (SCENE_PT_gl_lighting, DATA_PT_gl_lighting_light, MATERIAL_PT_gl_lighting,
+           OBJECT_PT_gl_lighting)
 
 register, unregister = bpy.utils.register_classes_factory(classes)

@@ -53,9 +53,9 @@ LIGHT_COUNTS = (1, 2, 4, 8, 16, 32)
 TOLERANCES = (0.0, 1 / 4096, 1 / 1024, 1 / 256)
 SECTIONS = ("nodes", "render", "lights", "eevee", "prune", "vertex", "apply", "tolerance",
             "scaling")
-# Targets of issue 6, for 8 lights: GL ≤ 1.25 × floor, GL ≤ Workbench, PBR ≥ 25 × GL.
+# The performance targets, for 8 lights: GL ≤ 1.25 × floor, GL ≤ Workbench, PBR ≥ 25 × GL.
 FLOOR_LIMIT, PBR_LIMIT = 1.25, 25.0
-FAIR_FLOOR_LIMIT = 2.0  # issue 12's target against the fair floor (long-term goal 1.25)
+FAIR_FLOOR_LIMIT = 2.0  # against the fair floor (the long-term goal is 1.25)
 
 Json = dict[str, Any]
 

@@ -14,14 +14,13 @@ from pathlib import Path
 
 import bpy
 
+from ...node_groups.equation.parameters import SHADING_MODES
+from .. import checks
 from ..reporting import send_notes
 from . import from_principled, interrupt, pbr, plan, state
 from .plan import CompareError, Options
 from .session import Session
 
-_SHADING_ITEMS = [("FLAT", "Flat", "GL_FLAT: one colour per face"),
-                  ("GOURAUD", "Gouraud", "GL_SMOOTH: lit per vertex, interpolated"),
-                  ("PHONG", "Phong", "Lit per pixel")]
 _SPECULAR_ITEMS = [("BLINN", "Blinn", "GL's half-vector specular"),
                    ("PHONG", "Phong", "Mirror-vector specular")]
 _ENGINE_ITEMS = [("CYCLES", "Cycles", "Path traced: the reference, the sample ladder and the "
@@ -80,7 +79,7 @@ class GL_LIGHTING_OT_compare(bpy.types.Operator):
         name="Engines", items=_ENGINE_ITEMS, options={"ENUM_FLAG"}, default={"CYCLES"},
         description="Engines to render with (Cycles is needed for the reference)")
     shadings: bpy.props.EnumProperty(
-        name="Shading", items=_SHADING_ITEMS, options={"ENUM_FLAG"},
+        name="Shading", items=SHADING_MODES, options={"ENUM_FLAG"},
         default={"FLAT", "GOURAUD", "PHONG"}, description="GL shading modes to render")
     specular_models: bpy.props.EnumProperty(
         name="Specular", items=_SPECULAR_ITEMS, options={"ENUM_FLAG"},
@@ -112,6 +111,10 @@ class GL_LIGHTING_OT_compare(bpy.types.Operator):
     _session: Session | None = None
     _timer = None
 
+    @classmethod
+    def poll(cls, context: bpy.types.Context) -> bool:
+        return checks.scene_camera(cls, context)
+
     def compare_options(self) -> Options:
         samples = plan.parse_samples(self.samples)  # CompareError on a bad ladder
         return Options(
@@ -138,7 +141,7 @@ class GL_LIGHTING_OT_compare(bpy.types.Operator):
 
     def _end(self, context: bpy.types.Context, session: Session) -> set[str]:
         state.RUNNING.discard(session.scene.name_full)
-        state.publish(session.scene.name_full, session)
+        state.publish(session.scene.name_full, session.snapshot())
         for warning in session.warnings:
             self.report({"WARNING"}, warning)
         where = f"{session.out / 'report.html'}"
@@ -207,7 +210,7 @@ class GL_LIGHTING_OT_compare(bpy.types.Operator):
             return {"CANCELLED"}
         self._session = session
         state.RUNNING.add(name)
-        state.publish(name, session)
+        state.publish(name, session.snapshot())
         wm.progress_begin(0, len(session.items))
         self._timer = wm.event_timer_add(0.05, window=context.window)
         wm.modal_handler_add(self)
@@ -229,7 +232,7 @@ class GL_LIGHTING_OT_compare(bpy.types.Operator):
         except Exception as error:
             session.finish("failed", str(error) or type(error).__name__)
             return self._stop(context)
-        state.publish(session.scene.name_full, session)
+        state.publish(session.scene.name_full, session.snapshot())
         _redraw(context)
         if more:
             return {"RUNNING_MODAL"}
