@@ -97,10 +97,19 @@ def _color_driver(source: LightSource, field: str, node: bpy.types.Node) -> None
 
 def light_signature(source: LightSource) -> str:
     """What a light's source group is built from: its features and mode, and the object and
-    Light data its drivers read (by identity: other data under the same name is rebuilt)."""
+    Light data its drivers read (by name, which a saved file keeps)."""
     obj = source.object
-    return repr((source.features, source.mode, obj.name_full, obj.as_pointer(),
-                 obj.data.as_pointer()))
+    return repr((source.features, source.mode, obj.name_full, obj.data.name_full))
+
+
+def _reads_only(tree: bpy.types.NodeTree, ids: tuple[bpy.types.ID, ...]) -> bool:
+    """Whether every driver of ``tree`` reads one of ``ids`` (not data that was deleted, or
+    replaced by other data of the same name, since the group was built)."""
+    if tree.animation_data is None:
+        return False
+    return all(target.id in ids for fcurve in tree.animation_data.drivers
+               for variable in fcurve.driver.variables for target in variable.targets
+               if variable.type != "CONTEXT_PROP")
 
 
 def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.types.NodeTree:
@@ -109,7 +118,7 @@ def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.
     obj, light = source.object, source.object.data
     name, signature = light_group_name(obj, tree_type), light_signature(source)
     existing = built(name, tree_type, signature)
-    if existing is not None:
+    if existing is not None and _reads_only(existing, (obj, light)):
         return existing
     fields = source.features.fields()
     outputs = [SocketSpec(f, _socket_kind(f)) for f in fields]  # type: ignore[arg-type]
@@ -154,7 +163,7 @@ def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.
 def scene_signature(scene: bpy.types.Scene) -> str:
     """What a scene's source group is built from: the scene its drivers read (the view
     comes from whichever camera renders, so the camera is not part of it)."""
-    return repr((scene.name_full, scene.as_pointer()))
+    return repr(scene.name_full)
 
 
 SCENE_OUTPUTS = [SocketSpec("global_ambient", "color"), SocketSpec("view_axis", "vector"),
@@ -205,7 +214,7 @@ def build_scene_group(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> b
     (eye-space (0, 0, 0, 1)), both taken from the view that draws the image."""
     name, signature = scene_group_name(scene, tree_type), scene_signature(scene)
     existing = built(name, tree_type, signature)
-    if existing is not None:
+    if existing is not None and _reads_only(existing, (scene,)):
         return existing
     tree = ensure_group(name, tree_type, [], SCENE_OUTPUTS)
     tree[OWNER_KEY] = scene.name
