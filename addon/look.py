@@ -13,7 +13,11 @@ import bpy
 
 from ..node_groups import group_sockets
 from ..node_groups.equation.model import MaterialFeatures
-from ..node_groups.equation.parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS
+from ..node_groups.equation.parameters import (
+    LIGHT_PARAMETERS,
+    MATERIAL_PARAMETERS,
+    SCENE_PARAMETERS,
+)
 from ..node_groups.geometry_model import (
     ATTRIBUTE_PREFIX,
     OBJECT_PREFIX,
@@ -96,6 +100,16 @@ def _collect(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object], report
     return list(materials.values()), lit
 
 
+def _refuse_foreign_groups() -> None:
+    """A user's group under one of our names would be emptied, rebuilt or deleted."""
+    clashing = [tree.name for tree in bpy.data.node_groups
+                if tree.name.startswith(GL_GROUP_PREFIXES) and tree.library is None
+                and not group_sockets.is_generated(tree)]
+    if clashing:
+        raise LookError(f"Node group(s) {', '.join(map(repr, clashing))} are named like GL "
+                        "Lighting's own groups but are not: rename them")
+
+
 def _check_owner(scene: bpy.types.Scene, material: bpy.types.Material) -> None:
     """A material carries one scene's look (its drivers read that scene's lights)."""
     owner = material_tree.owner(material)
@@ -160,6 +174,17 @@ def _ensure_values(scene: bpy.types.Scene, reading: scene_reader.SceneReading) -
             id_[CREATED] = sorted({*id_.get(CREATED, ()), *created})
 
 
+def unreadable_values(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
+                      materials: list[bpy.types.Material]) -> list[str]:
+    """One message per GL custom property whose raw value is not of its type (edited by
+    hand or by a script): the look uses the default there (``drivers.drive_gl_value``)."""
+    owners = [(scene, SCENE_PARAMETERS)]
+    owners += [(source.object.data, LIGHT_PARAMETERS) for source in reading.sources]
+    owners += [(material, MATERIAL_PARAMETERS) for material in materials]
+    return [message for id_, parameters in owners for parameter in parameters
+            if (message := storage.problem(id_, parameter))]
+
+
 def _lights_of_other_applied_scenes(scene: bpy.types.Scene) -> set[int]:
     return {obj.data.as_pointer() for other in bpy.data.scenes
             if other != scene and other.gl_lighting.is_applied
@@ -176,8 +201,7 @@ def _remove_created_values(scene: bpy.types.Scene) -> None:
     for id_, parameters in owners:
         created = set(id_.get(CREATED, ()))
         for parameter in parameters:
-            if parameter.key in created and \
-                    storage.get_value(id_, parameter) == parameter.default:
+            if parameter.key in created and storage.is_default(id_, parameter):
                 id_.pop(parameter.key, None)
         id_.pop(CREATED, None)
 
@@ -217,6 +241,7 @@ def plan(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
 
 def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
            objects: list[bpy.types.Object], report: Report) -> None:
+    _refuse_foreign_groups()
     try:
         _build_pass(scene, materials, objects, report)
     except BaseException:
@@ -240,7 +265,7 @@ def with_users_elsewhere(materials: list[bpy.types.Material],
 def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
                 objects: list[bpy.types.Object], report: Report) -> None:
     reading = scene_reader.read_scene(scene)
-    report.warnings += reading.warnings
+    report.warnings += reading.warnings + unreadable_values(scene, reading, materials)
     _ensure_values(scene, reading)
     shadings, reasons = object_shadings(scene, objects)
     if reasons:
@@ -365,10 +390,33 @@ def update(scene: bpy.types.Scene) -> Report:
     return report
 
 
+def _left_behind(scene: bpy.types.Scene) -> tuple[list[bpy.types.Material],
+                                                  list[bpy.types.Object]]:
+    """Applied materials, and objects carrying the look's flag or shading modifier, that no
+    other applied scene shows: what was swapped off an object, unlinked or orphaned while
+    applied."""
+    materials, objects = set(), set()
+    for other in bpy.data.scenes:
+        if other != scene and other.gl_lighting.is_applied:
+            other_materials, other_objects = applied_objects(other)
+            materials.update(m.as_pointer() for m in other_materials)
+            objects.update(o.as_pointer() for o in other_objects)
+    return ([m for m in bpy.data.materials if m.library is None
+             and material_tree.is_applied(m) and m.as_pointer() not in materials
+             and material_tree.owner(m) in (None, scene)],
+            [o for o in bpy.data.objects if o.library is None and o.as_pointer() not in objects
+             and (OBJECT_FLAG in o or vertex_shading.modifier(o) is not None)])
+
+
 def revert(scene: bpy.types.Scene) -> Report:
-    """Restore every material of the scene as it was before the GL look."""
+    """Restore every material of the scene as it was before the GL look, and whatever the
+    look was given that left the scene since (still applied, shown by no other applied
+    scene)."""
     report = Report()
     materials, objects = applied_objects(scene)
+    stray_materials, stray_objects = _left_behind(scene)
+    materials += [m for m in stray_materials if m not in materials]
+    objects += [o for o in stray_objects if o not in objects]
     report.objects = len(objects)
     for obj in objects:
         vertex_shading.remove_modifier(obj)
@@ -398,6 +446,6 @@ def remove_unused_groups() -> None:
         changed = False
         for tree in list(bpy.data.node_groups):
             if tree.name.startswith(GL_GROUP_PREFIXES) and tree.users == 0 \
-                    and tree.library is None:
+                    and tree.library is None and group_sockets.is_generated(tree):
                 bpy.data.node_groups.remove(tree)
                 changed = True

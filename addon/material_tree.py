@@ -5,7 +5,8 @@ added (the look: a per-pixel model group and/or the per-vertex colour, an Emissi
 Material Output made active), other outputs' targets are set to All so that ours wins
 (Blender prefers an output with the exact render target), and a record in
 ``material["gl_lighting_backup"]`` says what to restore. The record is a plain custom
-property, so it survives saving and works without the add-on.
+property, so it survives saving and works without the add-on. Our nodes carry the record's
+random token: a user's node with a ``gl_lighting`` property of its own is never ours.
 
 The look is per object: an object carries it when its ``gl_lighting_look`` custom property
 is 1 (read by an Attribute node of type Object). Where the material also has users without
@@ -16,15 +17,18 @@ the geometry carries it (``geometry_model.LIT_PER_VERTEX``), else the per-pixel 
 
 from __future__ import annotations
 
+import secrets
+
 import bpy
 
-from ..node_groups.drivers import Var, drive, prop_path
+from ..node_groups.drivers import drive_gl_value
 from ..node_groups.equation.parameters import MATERIAL_PARAMETERS
 from ..node_groups.geometry_model import LIT_PER_VERTEX
 from ..node_groups.shader_model import COLOR, evaluated_node_count
 from . import storage
 
-TAG = "gl_lighting"  # custom property on the nodes this add-on owns
+TAG = "gl_lighting"  # custom property on the nodes this add-on owns: their role
+TOKEN = "gl_lighting_owner"  # on the same nodes: the random token of the material's record
 BACKUP = "gl_lighting_backup"
 OWNER = "gl_lighting_scene"  # custom property: the scene whose lights the look uses
 OBJECT_FLAG = "gl_lighting_look"  # custom property: 1 on every object that has the look
@@ -58,8 +62,15 @@ def owner(material: bpy.types.Material) -> bpy.types.Scene | None:
     return scene if isinstance(scene, bpy.types.Scene) else None
 
 
-def owned_nodes(tree: bpy.types.NodeTree) -> dict[str, bpy.types.Node]:
-    return {node[TAG]: node for node in tree.nodes if TAG in node}
+def is_owned(material: bpy.types.Material, node: bpy.types.Node) -> bool:
+    record = material.get(BACKUP)
+    token = record.get("token") if record is not None else None
+    return token is not None and node.get(TOKEN) == token and isinstance(node.get(TAG), str)
+
+
+def owned_nodes(material: bpy.types.Material) -> dict[str, bpy.types.Node]:
+    tree = material.node_tree
+    return {node[TAG]: node for node in tree.nodes if is_owned(material, node)} if tree else {}
 
 
 def check_editable(material: bpy.types.Material) -> None:
@@ -89,12 +100,13 @@ def _record(material: bpy.types.Material) -> None:
         "created_props": [p.key for p in MATERIAL_PARAMETERS if p.key not in material],
         "emission_sampling": (material.cycles.emission_sampling
                               if material.cycles.is_property_set("emission_sampling") else ""),
+        "token": secrets.token_hex(8),
     }
 
 
-def _new_owned(tree: bpy.types.NodeTree, role: str, bl_idname: str) -> bpy.types.Node:
-    node = tree.nodes.new(bl_idname)
-    node[TAG] = role
+def _new_owned(material: bpy.types.Material, role: str, bl_idname: str) -> bpy.types.Node:
+    node = material.node_tree.nodes.new(bl_idname)
+    node[TAG], node[TOKEN] = role, material[BACKUP]["token"]
     node.name = node.label = NODE_NAMES[role]
     node.use_custom_color, node.color = True, NODE_COLOR
     return node
@@ -126,17 +138,20 @@ def _fully_driven(tree: bpy.types.NodeTree, group: bpy.types.Node) -> bool:
     return len(driven) == wanted
 
 
-def _own_output(tree: bpy.types.NodeTree, record) -> bpy.types.Node | None:
+def _own_output(material: bpy.types.Material) -> bpy.types.Node | None:
     """The output the user's shader rendered through in Cycles before the look."""
-    names = [n for n in record["active_outputs"] if n in tree.nodes and TAG not in tree.nodes[n]]
+    tree, record = material.node_tree, material[BACKUP]
+    names = [n for n in record["active_outputs"]
+             if n in tree.nodes and not is_owned(material, tree.nodes[n])]
     by_target = sorted(names, key=lambda n: record["targets"].get(n, "ALL") not in
                        ("ALL", "CYCLES"))
     return tree.nodes[by_target[0]] if by_target else None
 
 
-def _sync_role(tree: bpy.types.NodeTree, nodes: dict, role: str, bl_idname: str,
+def _sync_role(material: bpy.types.Material, nodes: dict, role: str, bl_idname: str,
                needed: bool, location: tuple[float, float]) -> bpy.types.Node | None:
     """The owned node of ``role``: created if needed and missing, removed if not needed."""
+    tree = material.node_tree
     node = nodes.get(role)
     if node is not None and not needed:
         _remove_owned_drivers(tree, (node,))
@@ -144,7 +159,7 @@ def _sync_role(tree: bpy.types.NodeTree, nodes: dict, role: str, bl_idname: str,
         nodes.pop(role)
         return None
     if node is None and needed:
-        node = nodes[role] = _new_owned(tree, role, bl_idname)
+        node = nodes[role] = _new_owned(material, role, bl_idname)
         node.location = location
     return node
 
@@ -164,28 +179,28 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
     if not _uses_nodes(material):
         material.use_nodes = True
     tree = material.node_tree
-    nodes = owned_nodes(tree)
-    x = max((n.location.x for n in tree.nodes if TAG not in n), default=0.0) + 300.0
+    nodes = owned_nodes(material)
+    x = max((n.location.x for n in tree.nodes if not is_owned(material, n)), default=0.0) + 300.0
     # The group node holds the only tree the material needs (so switching the shading keeps
     # the node); the per-vertex colour gets its own node only where both are needed.
     both = model_group is not None and vertex_group is not None
-    group = _sync_role(tree, nodes, ROLE_GROUP, "ShaderNodeGroup", True, (x, 300.0))
-    vertex = _sync_role(tree, nodes, ROLE_VERTEX, "ShaderNodeGroup", both, (x, 500.0))
-    choice = _sync_role(tree, nodes, ROLE_CHOICE, "ShaderNodeMix", both, (x + 250.0, 450.0))
-    emission = _sync_role(tree, nodes, ROLE_EMISSION, "ShaderNodeEmission", True,
+    group = _sync_role(material, nodes, ROLE_GROUP, "ShaderNodeGroup", True, (x, 300.0))
+    vertex = _sync_role(material, nodes, ROLE_VERTEX, "ShaderNodeGroup", both, (x, 500.0))
+    choice = _sync_role(material, nodes, ROLE_CHOICE, "ShaderNodeMix", both, (x + 250.0, 450.0))
+    emission = _sync_role(material, nodes, ROLE_EMISSION, "ShaderNodeEmission", True,
                           (x + 500.0, 300.0))
-    output = _sync_role(tree, nodes, ROLE_OUTPUT, "ShaderNodeOutputMaterial", True,
+    output = _sync_role(material, nodes, ROLE_OUTPUT, "ShaderNodeOutputMaterial", True,
                         (x + 1000.0, 300.0))
-    own = _own_output(tree, material[BACKUP]) if keep_own else None
+    own = _own_output(material) if keep_own else None
     linked = {name: own.inputs[name].links[0].from_socket
               for name in ("Surface", "Volume", "Displacement")
               if own.inputs[name].is_linked} if own is not None else {}
-    flag = _sync_role(tree, nodes, ROLE_FLAG, "ShaderNodeAttribute", own is not None,
+    flag = _sync_role(material, nodes, ROLE_FLAG, "ShaderNodeAttribute", own is not None,
                       (x + 500.0, 600.0))
     roles = ((ROLE_OWN_SURFACE, "ShaderNodeMixShader", "Surface"),
              (ROLE_OWN_VOLUME, "ShaderNodeMixShader", "Volume"),
              (ROLE_OWN_DISPLACEMENT, "ShaderNodeMix", "Displacement"))
-    mixes = {name: _sync_role(tree, nodes, role, bl_idname,
+    mixes = {name: _sync_role(material, nodes, role, bl_idname,
                               own is not None and (name == "Surface" or name in linked),
                               (x + 750.0, 300.0 - 200.0 * i))
              for i, (role, bl_idname, name) in enumerate(roles)}
@@ -203,13 +218,11 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
     if model_group is not None and not keep_drivers:
         for socket in group.inputs:
             parameter = _PARAMS[socket.name]
-            key = parameter.key
             if parameter.is_color:
                 for i in range(3):
-                    drive(socket, "default_value", i, "v",
-                          [Var("v", material, prop_path(key, i))])
+                    drive_gl_value(socket, "default_value", i, material, parameter, i)
             else:
-                drive(socket, "default_value", -1, "v", [Var("v", material, prop_path(key))])
+                drive_gl_value(socket, "default_value", -1, material, parameter)
     if vertex is not None and vertex.node_tree is not vertex_group:
         vertex.node_tree = vertex_group
     if choice is not None:
@@ -272,7 +285,7 @@ def revert(material: bpy.types.Material) -> None:
     check_editable(material)
     tree = material.node_tree
     if tree is not None:
-        nodes = list(owned_nodes(tree).values())
+        nodes = list(owned_nodes(material).values())
         _remove_owned_drivers(tree, nodes)
         for node in nodes:
             tree.nodes.remove(node)
@@ -297,8 +310,7 @@ def revert(material: bpy.types.Material) -> None:
         material.use_nodes = record["use_nodes"]
     # GL values that apply created go again unless the user has tuned them since.
     for parameter in MATERIAL_PARAMETERS:
-        if parameter.key in record["created_props"] and \
-                storage.get_value(material, parameter) == parameter.default:
+        if parameter.key in record["created_props"] and storage.is_default(material, parameter):
             material.pop(parameter.key, None)
     material.pop(OWNER, None)
     del material[BACKUP]
@@ -309,5 +321,5 @@ def node_count(material: bpy.types.Material) -> int:
     tree = material.node_tree
     if tree is None or not is_applied(material):
         return 0
-    output = owned_nodes(tree).get(ROLE_OUTPUT)
+    output = owned_nodes(material).get(ROLE_OUTPUT)
     return evaluated_node_count(tree, output) if output is not None else 0

@@ -16,7 +16,7 @@ from typing import Literal
 
 import bpy
 
-from .drivers import Var, drive, prop_path
+from .drivers import drive_gl_value
 from .equation import model
 from .equation.expr import VECTOR, Expr, input_, inputs_of, labelled, normalize
 from .equation.parameters import MATERIAL_PARAMETERS
@@ -132,7 +132,7 @@ def _select_by_material(tree: bpy.types.NodeTree, colors: list, x: float):
         return colors[0]
     switch = tree.nodes.new("GeometryNodeIndexSwitch")
     switch.data_type = "RGBA"
-    while len(switch.inputs) - 1 < len(colors):
+    while len(switch.index_switch_items) < len(colors):  # inputs also hold an empty extend socket
         switch.index_switch_items.new()
     index = tree.nodes.new("GeometryNodeInputMaterialIndex")
     tree.links.new(index.outputs[0], switch.inputs[0])
@@ -208,11 +208,9 @@ def build_object_group(slots: list[tuple[bpy.types.Material | None, bpy.types.No
                 set_socket_value(socket, parameter.default)
             elif parameter.is_color:
                 for i in range(3):
-                    drive(socket, "default_value", i, "v",
-                          [Var("v", material, prop_path(parameter.key, i))])
+                    drive_gl_value(socket, "default_value", i, material, parameter, i)
             else:
-                drive(socket, "default_value", -1, "v",
-                      [Var("v", material, prop_path(parameter.key))])
+                drive_gl_value(socket, "default_value", -1, material, parameter)
         for attribute in attributes:
             colors[attribute].append(node.outputs[attribute])
     geometry_socket = group_in.outputs["Geometry"]

@@ -12,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import os
+import sys
 import tempfile
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -87,52 +88,61 @@ def _pass(channels: dict[str, np.ndarray], name: str, components: str) -> np.nda
     return np.stack(found, axis=-1)
 
 
-# Cycles compiles each material into SVM code with a fixed stack; a tree that needs more is
-# rendered wrong, and the only sign is this line on the process's stdout/stderr (5.0:
-# "ERROR Shader graph: out of SVM stack space, ...", 4.2: "Cycles: out of SVM stack space").
-SVM_STACK_ERROR = "out of SVM stack space"
-
-
-class RendererError(AssertionError):
-    """The renderer reported an error while rendering (the image cannot be trusted)."""
+SVM_OVERFLOW = "out of SVM stack space"
 
 
 @contextlib.contextmanager
-def process_output() -> Iterator[list[str]]:
-    """Capture what C code prints on file descriptors 1 and 2 (Cycles' messages) while the
-    block runs; the text is passed on to the original descriptors afterwards."""
+def refusing_svm_overflow() -> Iterator[None]:
+    """Fail if Cycles says a shader was too big for its SVM stack: it then renders that
+    material wrong without any other sign. Cycles prints it from C (stdout on 5.0, stderr on
+    4.2), so both file descriptors are read, and passed on."""
     libc = ctypes.CDLL(None)
-    captured: list[str] = []
-    with tempfile.TemporaryFile() as sink:
-        saved = [os.dup(1), os.dup(2)]
+    streams = (sys.stdout, sys.stderr)
+    with tempfile.TemporaryFile() as log:
+        for stream in streams:
+            stream.flush()
         libc.fflush(None)
-        os.dup2(sink.fileno(), 1)
-        os.dup2(sink.fileno(), 2)
+        saved = [os.dup(fd) for fd in (1, 2)]
+        for fd in (1, 2):
+            os.dup2(log.fileno(), fd)
         try:
-            yield captured
+            yield
         finally:
             libc.fflush(None)
-            os.dup2(saved[0], 1)
-            os.dup2(saved[1], 2)
-            for fd in saved:
-                os.close(fd)
-            sink.seek(0)
-            data = sink.read()
-            os.write(1, data)
-            captured.append(data.decode(errors="replace"))
+            for fd, copy in zip((1, 2), saved, strict=True):
+                os.dup2(copy, fd)
+                os.close(copy)
+        log.seek(0)
+        text = log.read().decode(errors="replace")
+    sys.stdout.write(text)
+    overflows = [line for line in text.splitlines() if SVM_OVERFLOW in line]
+    assert not overflows, f"Cycles could not compile a shader: {overflows}"
 
 
 def render(scene: bpy.types.Scene, path: Path | None = None) -> Render:
-    """Render the scene's camera view with Cycles and read the passes back. Raises
-    ``RendererError`` when Cycles reports that a shader did not fit its SVM stack."""
+    """Render the scene's camera view with Cycles and read the passes back."""
     path = path or Path(tempfile.mkdtemp()) / "render.exr"
     scene.render.filepath = str(path)
-    with process_output() as output:
+    with refusing_svm_overflow():
         bpy.ops.render.render(write_still=True, scene=scene.name)
-    errors = [line for line in output[0].splitlines() if SVM_STACK_ERROR in line]
-    if errors:
-        raise RendererError("Cycles: " + "; ".join(errors))
     return read_render(path)
+
+
+def render_animation_frame(scene: bpy.types.Scene, frame: int) -> Render:
+    """Render ``frame`` as an animation render does (the frame set by the render job, where
+    no editing handler runs, as on a farm), leaving the scene's frame and range as they
+    were."""
+    folder = Path(tempfile.mkdtemp())
+    saved = scene.render.filepath, scene.frame_start, scene.frame_end, scene.frame_current
+    scene.render.filepath = str(folder / "frame_")
+    scene.frame_start = scene.frame_end = frame
+    try:
+        with refusing_svm_overflow():
+            bpy.ops.render.render(animation=True, scene=scene.name)
+    finally:
+        scene.render.filepath, scene.frame_start, scene.frame_end = saved[:3]
+        scene.frame_set(saved[3])
+    return read_render(next(folder.glob("frame_*.exr")))
 
 
 def read_render(path: Path) -> Render:
@@ -156,7 +166,8 @@ class CentreRender:
 def _render_channels(scene: bpy.types.Scene, path: Path) -> dict[str, np.ndarray]:
     scene.view_settings.view_transform = "Raw"
     scene.render.filepath = str(path)
-    bpy.ops.render.render(write_still=True, scene=scene.name)
+    with refusing_svm_overflow():
+        bpy.ops.render.render(write_still=True, scene=scene.name)
     return read_exr(path)
 
 
@@ -179,12 +190,3 @@ def render_eevee(scene: bpy.types.Scene, path: Path) -> np.ndarray:
     scene.render.filter_size = 0.0
     return _pass(_render_channels(scene, path), "Combined", "RGB")
 
-
-SVM_OVERFLOW = "out of SVM stack space"
-
-
-def assert_no_svm_overflow(capfd) -> None:
-    """Cycles renders a material whose tree needs more than its fixed SVM stack wrong,
-    silently but for this console line: a render test fails on it (pytest's ``capfd``)."""
-    out, err = capfd.readouterr()
-    assert SVM_OVERFLOW not in out + err, (out + err)[-2000:]

@@ -2,16 +2,14 @@
 
 GL itself stops at 8 lights; the look must not. Cycles compiles a material into SVM code
 with a fixed stack (255 floats) and, when a tree needs more, prints "out of SVM stack space"
-and renders it wrong. ``exact_render.render`` raises on that message, so each render here
+and renders it wrong. ``exact_render.render`` fails on that message, so each render here
 checks both the pixels (against the float64 reference) and that Cycles reported no error.
 """
 
 from __future__ import annotations
 
 import math
-import os
 
-import exact_render
 import numpy as np
 import pytest
 from scenes import GLScene
@@ -57,7 +55,7 @@ def _many_light_scene(count: int) -> GLScene:
 def test_many_lights_render_exactly(gl, count):
     s = _many_light_scene(count)
     s.apply()
-    render = s.render()  # raises exact_render.RendererError on "out of SVM stack space"
+    render = s.render()  # fails on Cycles' "out of SVM stack space"
     comparison = s.compare(render)
     print(f"{count} lights: max abs error {comparison.max_error:.3g}")
     comparison.assert_matches(tolerance=1e-4, min_pixels=150)
@@ -66,9 +64,3 @@ def test_many_lights_render_exactly(gl, count):
     without = s.reference_image(render, lights=lights[:-1])
     assert np.nanmax(np.abs(comparison.expected - without)) > 1e-3
 
-
-def test_process_output_sees_what_c_code_prints(gl):
-    """The capture the SVM check relies on reads file descriptors, not Python's streams."""
-    with exact_render.process_output() as output:
-        os.write(2, f"Cycles: {exact_render.SVM_STACK_ERROR}, shader \"M\" too big.\n".encode())
-    assert exact_render.SVM_STACK_ERROR in output[0]
