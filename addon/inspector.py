@@ -180,11 +180,10 @@ def _light_values(source: LightSource) -> dict[str, object]:
     obj, light = source.object, source.object.data
     matrix = obj.matrix_world
     axis = Vector(matrix.col[2][:3])
-    ambient, diffuse, specular = culling.light_colors(source)
-    k = culling.attenuation_coefficients(source) if light.type != "SUN" else (1.0, 0.0, 0.0)
-    exponent = 0.0
-    if light.type == "SPOT" and source.mode == "CLASSIC":
-        exponent = light.gl_lighting.spot_exponent
+    facts = culling.light_facts(source)
+    ambient, diffuse, specular = facts.colors
+    k = facts.attenuation or (1.0, 0.0, 0.0)
+    exponent = facts.spot_exponent if light.type == "SPOT" else 0.0
     return {
         "position": tuple(matrix.translation),
         "axis": tuple(axis.normalized()) if axis.length > 0.0 else (0.0, 0.0, 0.0),
@@ -203,7 +202,10 @@ def _culled(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
     shadings, _ = look.object_shadings(scene, users)
     dropped = look.plan(scene, reading, [material], users, shadings)[material.name_full][1]
     sphere = culling.world_sphere(users) if dropped else None
-    return {i: culling.contribution_bound(reading.sources[i], material, *sphere)
+    colors = culling.material_colors(material)
+    return {i: culling.contribution_bound(reading.sources[i],
+                                          culling.light_facts(reading.sources[i]), colors,
+                                          *sphere)
             for i in sorted(dropped)} if sphere else {}
 
 

@@ -5,19 +5,30 @@ node group, shared by every material with the same features in the same scene.
 from __future__ import annotations
 
 import hashlib
+from dataclasses import replace
 
 import bpy
 
 from .equation import model, terms
-from .equation.expr import VECTOR, Expr, dot, input_, inputs_of, labelled, less_than, normalize
-from .group_sockets import SocketSpec, ensure_group, group_io
+from .equation.expr import (
+    VECTOR,
+    Expr,
+    const,
+    dot,
+    input_,
+    inputs_of,
+    labelled,
+    less_than,
+    normalize,
+)
+from .group_sockets import SocketSpec, built, ensure_group, group_io, mark_built
 from .node_builder import connect, emit
-from .sources import SHADER_TREE, LightSource, bind_sources
+from .sources import SHADER_TREE, LightSource, bind_sources, light_signature, scene_signature
 
 MODEL_PREFIX = "GL Model · "
 COLOR = "Color"
-# The term passes (``Scene.gl_lighting.term_passes``): model group outputs and the AOVs they
-# are written to, by model.TermSums field.
+# The term passes (``Scene.gl_lighting.term_passes``): the model group's outputs, and the
+# AOVs they are written to, by term (emission, then model.TERMS).
 TERM_PASSES = {"emission": "GL Emission", "ambient": "GL Ambient", "diffuse": "GL Diffuse",
                "specular": "GL Specular"}
 FEATURES_KEY = "gl_lighting_features"  # custom property: the features a model group encodes
@@ -41,10 +52,83 @@ def model_group_name(scene: bpy.types.Scene, scene_features: model.SceneFeatures
     if term_passes:
         identity += " term passes"
     digest = hashlib.sha1(identity.encode()).hexdigest()[:6]
-    terms_present = "".join(letter for letter, on in (
+    return f"{MODEL_PREFIX}{len(sources)} lights · {_terms_letters(material_features)} · {digest}"
+
+
+def _terms_letters(material_features: model.MaterialFeatures) -> str:
+    return "".join(letter for letter, on in (
         ("E", material_features.emission), ("A", material_features.ambient),
-        ("D", material_features.diffuse), ("S", material_features.specular)) if on)
-    return f"{MODEL_PREFIX}{len(sources)} lights · {terms_present or '-'} · {digest}"
+        ("D", material_features.diffuse), ("S", material_features.specular)) if on) or "-"
+
+
+# --- the term group: one light's contribution, shared by every light and material alike ---
+
+TERM_PREFIX = "GL Term · "
+# A term group's outputs: att·spot times each bracket term (model.TERMS), and their sum.
+TERM_OUTPUTS = {name: name.capitalize() for name in model.TERMS}
+_SURFACE_INPUTS = ("position", "normal", "view")
+SUM = "sum"  # the term group's input: the colour so far, to which its Color output adds
+
+
+def _term_socket(input_name: str) -> str:
+    """The term group's socket for a model input: "position", "light diffuse", "material
+    shininess" (light 0's inputs stand for whichever light the group node serves)."""
+    if input_name.startswith("L0_"):
+        return "light " + input_name[3:]
+    if input_name.startswith("m_"):
+        return "material " + input_name[2:]
+    return input_name
+
+
+def term_group_name(light: model.LightFeatures, material_features: model.MaterialFeatures,
+                    specular_model: str) -> str:
+    identity = repr((light, material_features, specular_model))
+    digest = hashlib.sha1(identity.encode()).hexdigest()[:6]
+    return (f"{TERM_PREFIX}{light.type.title()} · {_terms_letters(material_features)} · "
+            f"{digest}")
+
+
+def build_term_group(light: model.LightFeatures, material_features: model.MaterialFeatures,
+                     scene_features: model.SceneFeatures) -> bpy.types.NodeTree:
+    """att·spot·[a_m·a_l + (n⊙l) d_m·d_l + f (n⊙h)^s s_m·s_l] of one light (§2.12.1), from
+    the shading point (position, lighting normal, view vector), the material's values and
+    the light's fields. Every light with the same features under every material with the
+    same features uses this one group, so a material's tree holds one group node per light
+    and the nodes of each term exist once (Blender rebuilds a tree on every node added)."""
+    name = term_group_name(light, material_features, scene_features.specular_model)
+    signature = repr((light, material_features, scene_features.specular_model))
+    existing = built(name, SHADER_TREE, signature)
+    if existing is not None:
+        return existing
+    surface = model.Surface()
+    parts = model.light_parts(0, light, material_features, scene_features, surface)
+    outputs = {TERM_OUTPUTS[name]: labelled(term * parts.factor, name)
+               for name, term in parts.terms().items()}
+    # The sum comes last: Blender 5.0 inlines groups for Cycles by evaluating each node's
+    # inputs last one first, and Cycles numbers (and so compiles) nodes in that order; with
+    # the sum last, light 0's term is compiled first, then its sum, then light 1's term...
+    outputs[COLOR] = labelled(model.light_term(
+        0, light, material_features, scene_features, surface) + input_(SUM, VECTOR), "Σ lights")
+    expressions = [e for e in outputs.values() if not e.is_const]
+    names = sorted(inputs_of(expressions), key=lambda n: (
+        n != SUM, n not in _SURFACE_INPUTS, not n.startswith("m_"), n))
+    kinds = {**{f"m_{f}": k for f, k in model.MATERIAL_FIELDS.items()},
+             **{f"L0_{f}": k for f, k in model.LIGHT_FIELDS.items()},
+             **dict.fromkeys((SUM, *_SURFACE_INPUTS), VECTOR)}
+    inputs = [SocketSpec(_term_socket(n), "vector" if kinds[n] == VECTOR else "float")
+              for n in names]
+    tree = ensure_group(name, SHADER_TREE, inputs,
+                        [SocketSpec(o, "vector") for o in outputs])
+    group_in, group_out = group_io(tree, 0.0)
+    group_in.location = (-400.0, 0.0)
+    bind = {n: group_in.outputs[_term_socket(n)] for n in names}
+    emitted = emit(tree, list(outputs.values()), bind, origin=(-200.0, 0.0))
+    right = max((n.location.x for n in emitted.nodes), default=0.0)
+    group_out.location = (right + 250.0, 0.0)
+    for output, source in zip(outputs, emitted.sources, strict=True):
+        connect(tree, source, group_out.inputs[output])
+    mark_built(tree, signature)
+    return tree
 
 
 # |Incoming − view axis|² below this: the view is orthographic (its rays are parallel, so
@@ -69,32 +153,62 @@ def _local_view(position: Expr) -> Expr:
 def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeatures,
                       material_features: model.MaterialFeatures,
                       sources: list[LightSource], cache: dict[str, bpy.types.NodeTree],
-                      term_passes: bool = False) -> bpy.types.NodeTree:
-    """Get or rebuild the model group for these features. ``cache`` holds the source
-    groups already built in this pass. With ``term_passes`` the group also outputs each
-    term's unclamped sum (:data:`TERM_PASSES`); without, it is exactly the colour's tree."""
+                      slots: list[int] | None = None, term_passes: bool = False
+                      ) -> bpy.types.NodeTree:
+    """Get or rebuild the model group for these features: the shading point, then the
+    lights in chained groups of ``LIGHTS_PER_CHUNK`` (per light its source group and its
+    term group, which adds into the sum). ``slots`` gives each source's place among the
+    scene's lights (default: its index); a chunk holds the slots 8k to 8k + 7 that are
+    present, so culling one light in or out changes one chunk. ``cache`` holds the groups
+    already built in this pass. With ``term_passes`` the group also outputs each term's
+    unclamped sum (:data:`TERM_PASSES`), summed light by light beside the colour; without,
+    it is exactly the colour's tree."""
+    name = model_group_name(scene, scene_features, material_features, sources, term_passes)
+    signature = repr((scene_signature(scene), scene_features, material_features,
+                      [light_signature(s) for s in sources]))
+    if term_passes:
+        signature += " term passes"
+    existing = built(name, SHADER_TREE, signature)
+    if existing is not None:
+        return existing
     surface = model.Surface()
     raw_normal = input_("raw_normal", VECTOR)
     backfacing = input_("backfacing", "float")
     surface.normal = terms.lighting_normal(raw_normal, backfacing, scene_features.two_sided)
     surface.view = (_local_view(surface.position) if scene_features.local_viewer
                     else input_("view_axis", VECTOR))
-    color = model.material_color(scene_features, material_features, surface)
-    results = [color]
-    outputs = [SocketSpec(COLOR, "color", "GL lit colour")]
-    if term_passes:
-        sums = model.term_sums(scene_features, material_features, surface)
-        for field, name in TERM_PASSES.items():
-            term = getattr(sums, field)
-            results.append(term)
-            # A term that folded to a constant (0: no light or no material value has it) is
-            # the socket's default: no link needed.
-            outputs.append(SocketSpec(name, "color", f"the unclamped {field} term",
-                                      default=term.value if term.is_const else None))
-    needed = inputs_of(results)
+    # A light that adds nothing to this material (its terms all fold to 0) gets no nodes.
+    slots = list(range(len(sources))) if slots is None else slots
+    lit = [(source, light, slot) for source, light, slot
+           in zip(sources, scene_features.lights, slots, strict=True)
+           if not model.light_term(0, light, material_features, scene_features,
+                                   model.Surface()).is_const]
+    term_groups, term_inputs = [], []
+    for _, light, _ in lit:
+        term_name = term_group_name(light, material_features, scene_features.specular_model)
+        if term_name not in cache:
+            cache[term_name] = build_term_group(light, material_features, scene_features)
+        group = cache[term_name]
+        term_groups.append(group)
+        term_inputs.append([item.name for item in group.interface.items_tree
+                            if item.item_type == "SOCKET" and item.in_out == "INPUT"])
+    base = model.base_color(scene_features, material_features)
+    wanted = {f"m_{n[len('material '):]}" for names in term_inputs for n in names
+              if n.startswith("material ")}
+    needed = inputs_of([base]) | wanted
+    point = {"position": surface.position, "normal": surface.normal, "view": surface.view}
+    used_point = [n for n in _SURFACE_INPUTS if any(n in names for names in term_inputs)]
+    needed |= inputs_of([point[n] for n in used_point])
+
+    # Each pass starts from what no light adds: e_m, and a_m·a_global for the ambient one.
+    starts = _pass_starts(scene_features, material_features) if term_passes else {}
+    needed |= inputs_of(list(starts.values()))
 
     inputs = _material_sockets(needed)
-    name = model_group_name(scene, scene_features, material_features, sources, term_passes)
+    outputs = [SocketSpec(COLOR, "color", "GL lit colour")]
+    outputs += [SocketSpec(TERM_PASSES[term], "color", f"the unclamped {term} term",
+                           default=e.value if e.is_const else None)
+                for term, e in starts.items()]
     tree = ensure_group(name, SHADER_TREE, inputs, outputs)
     tree[FEATURES_KEY] = repr((scene_features, material_features))
     group_in, group_out = group_io(tree, 0.0)
@@ -109,14 +223,129 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
                     raw_normal=geometry.outputs["Normal"],
                     backfacing=geometry.outputs["Backfacing"],
                     incoming=geometry.outputs["Incoming"])
+    bind.update(bind_sources(tree, scene, [], needed, cache))  # the scene's source group
 
-    bind.update(bind_sources(tree, scene, sources, needed, cache))
+    shared = emit(tree, [base] + [point[n] for n in used_point] + list(starts.values()), bind,
+                  origin=(-400.0, 0.0))
+    values: dict[str, object] = {n: bind[f"m_{n[len('material '):]}"] for n in
+                                 {n for names in term_inputs for n in names}
+                                 if n.startswith("material ")}
+    values.update(zip(used_point, shared.sources[1:1 + len(used_point)], strict=True))
+    color = shared.sources[0]
+    sums = dict(zip(starts, shared.sources[1 + len(used_point):], strict=True))
+    x = max((n.location.x for n in shared.nodes), default=0.0) + 250.0
+    chunks: dict[int, list] = {}
+    for (source, _, slot), group, names in zip(lit, term_groups, term_inputs, strict=True):
+        chunks.setdefault(slot // LIGHTS_PER_CHUNK, []).append((source, group, names))
+    for i, chunk in enumerate(chunks.values()):
+        group = _chunk_group(scene, chunk, cache, term_passes)
+        node = tree.nodes.new("ShaderNodeGroup")
+        node.node_tree = group
+        node.label = ", ".join(source.object.name for source, _, _ in chunk)
+        node.location = (x + 250.0 * i, 0.0)
+        for socket in node.inputs:
+            term = _pass_sum_term(socket.name)
+            connect(tree, color if socket.name == SUM else sums[term] if term
+                    else values[socket.name], socket)
+        color = node.outputs[COLOR]
+        sums.update({term: node.outputs[TERM_OUTPUTS[term]] for term in model.TERMS
+                     if TERM_OUTPUTS[term] in node.outputs})
+    x += 250.0 * len(chunks)
+    if scene_features.clamp:
+        clamp = emit(tree, [model.finished(scene_features, input_("sum", VECTOR))],
+                     {"sum": color}, origin=(x, 0.0))
+        color = clamp.sources[0]
+    group_out.location = (x + 500.0, 0.0)
+    connect(tree, color, group_out.inputs[COLOR])
+    for term, value in sums.items():
+        connect(tree, value, group_out.inputs[TERM_PASSES[term]])
+    mark_built(tree, signature)
+    return tree
 
-    emitted = emit(tree, results, bind, origin=(-400.0, 0.0))
-    right = max((n.location.x for n in emitted.nodes), default=0.0)
-    group_out.location = (right + 250.0, 0.0)
-    for spec, source in zip(outputs, emitted.sources, strict=True):
-        connect(tree, source, group_out.inputs[spec.name])
+
+def _pass_starts(scene_features: model.SceneFeatures,
+                 material_features: model.MaterialFeatures) -> dict[str, Expr]:
+    """Each term pass before any light adds to it (§2.12.1): e_m, a_m·a_global, 0, 0."""
+    zero = const((0.0, 0.0, 0.0))
+    ambient = model.base_color(scene_features, replace(material_features, emission=False))
+    emission = model.base_color(scene_features, replace(material_features, ambient=False))
+    return {"emission": emission, "ambient": ambient, "diffuse": zero, "specular": zero}
+
+
+def _pass_sum_socket(term: str) -> str:
+    """A chunk group's input carrying one term pass's sum so far."""
+    return f"{SUM} {term}"
+
+
+def _pass_sum_term(socket_name: str) -> str | None:
+    prefix = f"{SUM} "
+    return socket_name[len(prefix):] if socket_name.startswith(prefix) else None
+
+
+# Lights per chunk group. Blender updates a whole tree on every node and link added from Python
+# (about 9 ms per link in a 128-light tree), so one tree holding every light costs the square
+# of the light count; trees of at most this many lights keep the build linear.
+LIGHTS_PER_CHUNK = 8
+CHUNK_PREFIX = "GL Sum · "
+
+
+def _chunk_group(scene: bpy.types.Scene, chunk: list, cache: dict[str, bpy.types.NodeTree],
+                 term_passes: bool = False) -> bpy.types.NodeTree:
+    """A group adding up to ``LIGHTS_PER_CHUNK`` lights into the sum: per light its source
+    group and its term group, chained through the sum (with ``term_passes``, also through
+    one sum per bracket term). ``chunk`` is a list of (light source, term group, term group
+    input names)."""
+    identity = repr([(light_signature(source), group.name, names)
+                     for source, group, names in chunk] + [scene.name_full])
+    if term_passes:
+        identity += " term passes"
+    digest = hashlib.sha1(identity.encode()).hexdigest()[:8]
+    name = f"{CHUNK_PREFIX}{len(chunk)} lights · {digest}"
+    if name in cache:
+        return cache[name]
+    existing = built(name, SHADER_TREE, identity)
+    if existing is not None:
+        cache[name] = existing
+        return existing
+    shared = sorted({n for _, _, names in chunk for n in names if not n.startswith("light ")},
+                    key=lambda n: (n != SUM, n not in _SURFACE_INPUTS, n))
+    inputs = [SocketSpec(n, "float" if n == "material shininess" else "vector") for n in shared]
+    outputs = [SocketSpec(COLOR, "vector")]
+    # The passes of the terms some light of the chunk has: running sums in and out.
+    passed = [t for t in model.TERMS if term_passes and any(
+        group.interface.items_tree.get(TERM_OUTPUTS[t]) for _, group, _ in chunk)]
+    inputs += [SocketSpec(_pass_sum_socket(t), "vector") for t in passed]
+    outputs += [SocketSpec(TERM_OUTPUTS[t], "vector") for t in passed]
+    tree = cache[name] = ensure_group(name, SHADER_TREE, inputs, outputs)
+    group_in, group_out = group_io(tree, 250.0 * len(chunk))
+    color = group_in.outputs[SUM]
+    sums = {t: group_in.outputs[_pass_sum_socket(t)] for t in passed}
+    for i, (source, group, names) in enumerate(chunk):
+        light_sockets = bind_sources(tree, scene, [source], {
+            f"L0_{n[len('light '):]}" for n in names if n.startswith("light ")}, cache)
+        term = tree.nodes.new("ShaderNodeGroup")
+        term.node_tree = group
+        term.label = f"{source.object.name} (term)"
+        term.location = (250.0 * i, -300.0)
+        for socket_name in names:
+            if socket_name.startswith("light "):
+                value = light_sockets[f"L0_{socket_name[len('light '):]}"]
+            elif socket_name == SUM:
+                value = color
+            else:
+                value = group_in.outputs[socket_name]
+            connect(tree, value, term.inputs[socket_name])
+        color = term.outputs[COLOR]
+        for t in passed:
+            if TERM_OUTPUTS[t] in term.outputs:
+                add = emit(tree, [input_("term", VECTOR) + input_("sum", VECTOR)],
+                           {"sum": sums[t], "term": term.outputs[TERM_OUTPUTS[t]]},
+                           origin=(250.0 * i, -600.0 - 150.0 * model.TERMS.index(t)))
+                sums[t] = add.sources[0]
+    connect(tree, color, group_out.inputs[COLOR])
+    for t in passed:
+        connect(tree, sums[t], group_out.inputs[TERM_OUTPUTS[t]])
+    mark_built(tree, identity)
     return tree
 
 

@@ -16,7 +16,7 @@ from .drivers import Var, drive, drive_gl_value
 from .equation.model import LIGHT_FIELDS, LightFeatures
 from .equation.parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS, by_name
 from .equation.physical import gl_color_driver_expression
-from .group_sockets import SocketSpec, ensure_group, fit_name, group_io
+from .group_sockets import SocketSpec, built, ensure_group, fit_name, group_io, mark_built
 from .visibility import Visibility, factor
 
 SHADER_TREE = "ShaderNodeTree"
@@ -99,12 +99,36 @@ def _color_driver(source: LightSource, field: str, node: bpy.types.Node) -> None
                            renders)
 
 
+def light_signature(source: LightSource) -> str:
+    """What a light's source group is built from: its features and mode, and the object and
+    Light data its drivers read (by name, which a saved file keeps)."""
+    obj = source.object
+    return repr((source.features, source.mode, source.visibility, obj.name_full,
+                 obj.data.name_full))
+
+
+def _reads_only(tree: bpy.types.NodeTree, ids: tuple[bpy.types.ID, ...]) -> bool:
+    """Whether ``tree``'s drivers still read ``ids`` and nothing that was deleted since the
+    group was built (a light replaced by another of the same name is rebuilt)."""
+    if tree.animation_data is None:
+        return False
+    read = [target.id for fcurve in tree.animation_data.drivers
+            for variable in fcurve.driver.variables for target in variable.targets
+            if variable.type != "CONTEXT_PROP"]
+    return None not in read and all(any(r == id_ for r in read) for id_ in ids)
+
+
 def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.types.NodeTree:
-    """The source group of one light, with one output per field its terms read."""
+    """The source group of one light, with one output per field its terms read (reused
+    when it was built from the same signature)."""
     obj, light = source.object, source.object.data
+    name, signature = light_group_name(obj, tree_type), light_signature(source)
+    existing = built(name, tree_type, signature)
+    if existing is not None and _reads_only(existing, (obj, light)):
+        return existing
     fields = source.features.fields()
     outputs = [SocketSpec(f, _socket_kind(f)) for f in fields]  # type: ignore[arg-type]
-    tree = ensure_group(light_group_name(obj, tree_type), tree_type, [], outputs)
+    tree = ensure_group(name, tree_type, [], outputs)
     tree[OWNER_KEY] = obj.name
     _, group_out = group_io(tree, 200.0)
     for row, field in enumerate(fields):
@@ -137,7 +161,14 @@ def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.
             else:
                 drive_gl_value(node.outputs[0], "default_value", -1, light, _LIGHT[field])
             tree.links.new(node.outputs[0], socket)
+    mark_built(tree, signature)
     return tree
+
+
+def scene_signature(scene: bpy.types.Scene) -> str:
+    """What a scene's source group is built from: the scene its drivers read (the view
+    comes from whichever camera renders, so the camera is not part of it)."""
+    return repr(scene.name_full)
 
 
 SCENE_OUTPUTS = [SocketSpec("global_ambient", "color"), SocketSpec("view_axis", "vector"),
@@ -186,7 +217,11 @@ def build_scene_group(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> b
     """The scene's source group: GL_LIGHT_MODEL_AMBIENT, the non-local viewer's direction
     (eye-space (0, 0, 1) in GL, §2.12.1: towards the viewer) and the local viewer's eye
     (eye-space (0, 0, 0, 1)), both taken from the view that draws the image."""
-    tree = ensure_group(scene_group_name(scene, tree_type), tree_type, [], SCENE_OUTPUTS)
+    name, signature = scene_group_name(scene, tree_type), scene_signature(scene)
+    existing = built(name, tree_type, signature)
+    if existing is not None and _reads_only(existing, (scene,)):
+        return existing
+    tree = ensure_group(name, tree_type, [], SCENE_OUTPUTS)
     tree[OWNER_KEY] = scene.name
     _, group_out = group_io(tree, 200.0)
     ambient = _combine(tree, 0.0, "global ambient")
@@ -202,6 +237,7 @@ def build_scene_group(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> b
         axis, eye = _active_camera(tree)
     tree.links.new(axis, group_out.inputs["view_axis"])
     tree.links.new(eye, group_out.inputs["eye"])
+    mark_built(tree, signature)
     return tree
 
 

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 import tree_dump as td
 from scenes import GLScene
+from test_many_lights import _many_light_scene
 
 pytestmark = pytest.mark.blender
 
@@ -57,10 +58,29 @@ def _aov(channels: dict[str, np.ndarray], name: str) -> np.ndarray:
     return np.stack(found, axis=-1)
 
 
-def _only(term: str) -> dict:
-    """The material's recorded values with every term but ``term`` set to 0."""
-    return {key: (value if key in (term, "shininess") else (0.0, 0.0, 0.0))
-            for key, value in MATERIAL.items()}
+def _only(term: str, values: dict = MATERIAL) -> dict:
+    """A material's values with every term but ``term`` set to 0."""
+    return {key: values.get(key, 0.0) if key in (term, "shininess") else (0.0, 0.0, 0.0)
+            for key in ("emission", "ambient", "diffuse", "specular", "shininess")}
+
+
+def _check_passes(s: GLScene, material: str, tmp_path, min_pixels: int = 200):
+    """Every pass of ``material`` against the reference of its one term, unclamped; returns
+    the render and each pass's comparison."""
+    path = tmp_path / "passes.exr"
+    render = exact_render.render(s.scene, path)  # raises on Cycles' SVM stack error
+    channels = exact_render.read_exr(path)
+    values = dict(s.materials[material])
+    comparisons = {}
+    for term, name in PASSES.items():
+        s.materials[material] = _only(term, values)
+        comparison = s.compare(exact_render.Render(_aov(channels, name), render.alpha,
+                                                   render.position, render.normal), clamp=False)
+        print(f"{name}: max abs error {comparison.max_error:.3g}")
+        comparison.assert_matches(tolerance=1e-4, min_pixels=min_pixels)
+        comparisons[name] = comparison
+    s.materials[material] = values
+    return render, comparisons
 
 
 CASES = {
@@ -72,19 +92,11 @@ CASES = {
 @pytest.mark.parametrize("case", list(CASES))
 def test_every_pass_equals_the_reference_at_every_pixel(gl, case, tmp_path):
     s = _scene(*CASES[case])
-    path = tmp_path / "passes.exr"
-    render = exact_render.render(s.scene, path)
-    channels = exact_render.read_exr(path)
+    render, comparisons = _check_passes(s, "Mat", tmp_path)
     total = np.zeros_like(render.color)
-    for term, name in PASSES.items():
-        image = _aov(channels, name)
-        total += image
-        s.materials["Mat"] = _only(term)
-        comparison = s.compare(exact_render.Render(image, render.alpha, render.position,
-                                                   render.normal), clamp=False)
-        comparison.assert_matches(tolerance=1e-4)
+    for name, comparison in comparisons.items():
         assert np.nanmax(comparison.expected) > 0.04, f"{name} shows nothing"
-        print(f"{name}: max abs error {comparison.max_error:.3g}")
+        total += comparison.render.color
     covered = render.covered
     combined = render.color[covered]
     if CASES[case][2]:
@@ -118,6 +130,14 @@ def test_passes_in_eevee(gl, tmp_path):
                                                    normal), clamp=False)
         print(f"{name}: max abs error {comparison.max_error:.3g}")
         comparison.assert_matches(tolerance=2 ** -9, min_pixels=150)
+
+
+@pytest.mark.slow
+def test_passes_with_32_lights_stay_exact_and_within_the_svm_stack(gl, tmp_path):
+    s = _many_light_scene(32)
+    s.scene.gl_lighting.term_passes = True
+    s.apply()
+    _check_passes(s, "Ball", tmp_path, min_pixels=150)
 
 
 # --- view layers and trees ---------------------------------------------------------------

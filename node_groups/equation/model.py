@@ -127,6 +127,9 @@ def material_input(name: str, prefix: str = "m") -> Expr:
     return input_(f"{prefix}_{name}", MATERIAL_FIELDS[name])
 
 
+TERMS = ("ambient", "diffuse", "specular")  # the three terms of the bracket, in order
+
+
 @dataclass(frozen=True)
 class LightParts:
     """The factors of light i's term (§2.12.1): the three reflected colours before
@@ -146,6 +149,10 @@ class LightParts:
     def factor(self) -> Expr:
         """att_i * spot_i."""
         return labelled(self.attenuation * self.spot, "att·spot")
+
+    def terms(self) -> dict[str, Expr]:
+        """The bracket's terms that are not 0, by name (in :data:`TERMS` order)."""
+        return {name: getattr(self, name) for name in TERMS if not getattr(self, name).is_const}
 
 
 def light_parts(index: int, light: LightFeatures, material: MaterialFeatures,
@@ -203,50 +210,35 @@ def light_term(index: int, light: LightFeatures, material: MaterialFeatures,
                scene: SceneFeatures, surface: Surface, prefix: str = "m") -> Expr:
     """att_i * spot_i * [ambient + diffuse + specular] of light i (§2.12.1)."""
     parts = light_parts(index, light, material, scene, surface, prefix)
-    bracket = parts.ambient + parts.diffuse + parts.specular
+    bracket = const((0.0, 0.0, 0.0))
+    for term in parts.terms().values():
+        bracket = bracket + term
     return labelled(bracket * parts.factor, f"light {index}")
 
 
-def material_color(scene: SceneFeatures, material: MaterialFeatures,
-                   surface: Surface | None = None, prefix: str = "m") -> Expr:
-    """The lit colour of one material (§2.12.1), clamped to [0, 1] when the scene says so,
-    as GL clamps every colour after lighting (§2.12, "Clamping or Masking"). Material
-    inputs are named ``<prefix>_<field>``, so several materials can share one graph."""
-    surface = surface or Surface()
+def base_color(scene: SceneFeatures, material: MaterialFeatures, prefix: str = "m") -> Expr:
+    """e_m + a_m * a_global: the part of the colour no light adds (§2.12.1)."""
     color = const((0.0, 0.0, 0.0))
     if material.emission:
         color = color + material_input("emission", prefix)
     if material.ambient and scene.global_ambient:
         color = color + labelled(
             material_input("ambient", prefix) * input_("global_ambient", VECTOR), "a_m·a_global")
-    for i, light in enumerate(scene.lights):
-        color = color + light_term(i, light, material, scene, surface, prefix)
+    return color
+
+
+def finished(scene: SceneFeatures, color: Expr) -> Expr:
+    """The colour clamped to [0, 1] when the scene says so, as GL clamps every colour after
+    lighting (§2.12, "Clamping or Masking")."""
     return labelled(clamp01(color), "clamp") if scene.clamp else color
 
 
-@dataclass(frozen=True)
-class TermSums:
-    """The lit colour split by term (unclamped); their sum is the unclamped colour."""
-
-    emission: Expr  # e_cm
-    ambient: Expr  # a_cm * a_cs + sum_i att_i spot_i a_cm * a_cli
-    diffuse: Expr  # sum_i att_i spot_i (n ⊙ l) d_cm * d_cli
-    specular: Expr  # sum_i att_i spot_i f_i (cosine)^s_rm s_cm * s_cli
-
-
-def term_sums(scene: SceneFeatures, material: MaterialFeatures,
-              surface: Surface | None = None, prefix: str = "m") -> TermSums:
-    """:func:`material_color` term by term, from the same light parts (§2.12.1)."""
+def material_color(scene: SceneFeatures, material: MaterialFeatures,
+                   surface: Surface | None = None, prefix: str = "m") -> Expr:
+    """The lit colour of one material (§2.12.1). Material inputs are named
+    ``<prefix>_<field>``, so several materials can share one graph."""
     surface = surface or Surface()
-    zero = const((0.0, 0.0, 0.0))
-    emission = material_input("emission", prefix) if material.emission else zero
-    ambient = diffuse = specular = zero
-    if material.ambient and scene.global_ambient:
-        ambient = labelled(
-            material_input("ambient", prefix) * input_("global_ambient", VECTOR), "a_m·a_global")
+    color = base_color(scene, material, prefix)
     for i, light in enumerate(scene.lights):
-        parts = light_parts(i, light, material, scene, surface, prefix)
-        ambient = ambient + parts.ambient * parts.factor
-        diffuse = diffuse + parts.diffuse * parts.factor
-        specular = specular + parts.specular * parts.factor
-    return TermSums(emission, ambient, diffuse, specular)
+        color = color + light_term(i, light, material, scene, surface, prefix)
+    return finished(scene, color)
