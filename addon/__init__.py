@@ -4,9 +4,9 @@ Each submodule exposes ``register()``/``unregister()``; they run in the order be
 are undone in reverse, so nothing is left behind when the extension is disabled.
 """
 
-from . import compare, menus, normals, operators, panels, properties, sync
+from . import bake_operator, compare, menus, normals, operators, panels, properties, sync
 
-_MODULES = (properties, operators, normals, compare, sync, panels, menus)
+_MODULES = (properties, operators, bake_operator, normals, compare, sync, panels, menus)
 
 
 def register() -> None:

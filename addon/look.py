@@ -24,7 +24,7 @@ from ..node_groups.vertex_model import (
     build_object_group,
     build_vertex_model,
 )
-from . import culling, material_tree, scene_reader, storage, vertex_shading
+from . import baked_data, culling, material_tree, scene_reader, storage, vertex_shading
 
 
 class LookError(Exception):
@@ -246,11 +246,13 @@ def update(scene: bpy.types.Scene) -> Report:
     return report
 
 
-def revert(scene: bpy.types.Scene) -> Report:
-    """Restore every material of the scene as it was before the GL look."""
+def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> Report:
+    """Restore every material of the scene as it was before the GL look, and remove what
+    bakes made (``keep_baked``: leave it as user data)."""
     report = Report()
     materials, objects = applied_objects(scene)
     report.objects = len(objects)
+    baked_data.remove(objects, keep_baked)
     for obj in objects:
         vertex_shading.remove_modifier(obj)
     for material in materials:

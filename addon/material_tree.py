@@ -19,8 +19,9 @@ from . import storage
 TAG = "gl_lighting"  # custom property on the nodes this add-on owns
 BACKUP = "gl_lighting_backup"
 ROLE_GROUP, ROLE_EMISSION, ROLE_OUTPUT = "model", "emission", "output"
+ROLE_BAKE_OUTPUT = "bake_output"
 NODE_NAMES = {ROLE_GROUP: "GL Lighting", ROLE_EMISSION: "GL Lighting Emission",
-              ROLE_OUTPUT: "GL Lighting Output"}
+              ROLE_OUTPUT: "GL Lighting Output", ROLE_BAKE_OUTPUT: "GL Bake Output"}
 NODE_COLOR = (0.55, 0.35, 0.15)
 _PARAMS = {p.name.capitalize(): p for p in MATERIAL_PARAMETERS}
 
@@ -67,10 +68,12 @@ def _record(material: bpy.types.Material) -> None:
     }
 
 
-def _new_owned(tree: bpy.types.NodeTree, role: str, bl_idname: str) -> bpy.types.Node:
+def new_owned(tree: bpy.types.NodeTree, role: str, bl_idname: str,
+              name: str = "") -> bpy.types.Node:
+    """A node of ours: tagged with its role, so that revert removes it."""
     node = tree.nodes.new(bl_idname)
     node[TAG] = role
-    node.name = node.label = NODE_NAMES[role]
+    node.name = node.label = name or NODE_NAMES[role]
     node.use_custom_color, node.color = True, NODE_COLOR
     return node
 
@@ -95,9 +98,9 @@ def apply(material: bpy.types.Material, model_group: bpy.types.NodeTree) -> None
     tree = material.node_tree
     nodes = owned_nodes(tree)
     right = max((n.location.x for n in tree.nodes if TAG not in n), default=0.0) + 300.0
-    group = nodes.get(ROLE_GROUP) or _new_owned(tree, ROLE_GROUP, "ShaderNodeGroup")
-    emission = nodes.get(ROLE_EMISSION) or _new_owned(tree, ROLE_EMISSION, "ShaderNodeEmission")
-    output = nodes.get(ROLE_OUTPUT) or _new_owned(tree, ROLE_OUTPUT, "ShaderNodeOutputMaterial")
+    group = nodes.get(ROLE_GROUP) or new_owned(tree, ROLE_GROUP, "ShaderNodeGroup")
+    emission = nodes.get(ROLE_EMISSION) or new_owned(tree, ROLE_EMISSION, "ShaderNodeEmission")
+    output = nodes.get(ROLE_OUTPUT) or new_owned(tree, ROLE_OUTPUT, "ShaderNodeOutputMaterial")
     if not nodes:
         for i, node in enumerate((group, emission, output)):
             node.location = (right + 250.0 * i, 300.0)
@@ -118,10 +121,11 @@ def apply(material: bpy.types.Material, model_group: bpy.types.NodeTree) -> None
     emission.inputs["Strength"].default_value = 1.0
     tree.links.new(emission.outputs[0], output.inputs["Surface"])
     for other in tree.nodes:
-        if other.bl_idname == "ShaderNodeOutputMaterial" and other is not output:
+        if other.bl_idname == "ShaderNodeOutputMaterial" and TAG not in other:
             other.target = "ALL"
     output.target = "ALL"
-    output.is_active_output = True
+    if ROLE_BAKE_OUTPUT not in nodes:  # a bake on show stays on show (bake_nodes.py)
+        output.is_active_output = True
     # Cycles would build a light tree over every emissive triangle of the look, which no
     # ray ever samples (the look has no BSDF): same image, about 150 ms less per render.
     material.cycles.emission_sampling = "NONE"

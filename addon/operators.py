@@ -45,8 +45,12 @@ class GL_LIGHTING_OT_revert(bpy.types.Operator):
     bl_label = "Revert GL Look"
     bl_options = {"REGISTER", "UNDO"}
 
+    keep_baked: bpy.props.BoolProperty(
+        name="Keep Baked", default=False,
+        description="Keep the baked colour attributes and images as ordinary data")
+
     def execute(self, context: bpy.types.Context) -> set[str]:
-        report = look.revert(context.scene)
+        report = look.revert(context.scene, self.keep_baked)
         if not report.materials and not report.skipped:
             self.report({"INFO"}, "GL Lighting: nothing to revert")
             return {"CANCELLED"}

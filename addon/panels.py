@@ -55,6 +55,17 @@ def draw_apply_revert(layout: bpy.types.UILayout, scene: bpy.types.Scene) -> Non
     row.operator("gl_lighting.revert", text="Revert", icon="LOOP_BACK")
 
 
+def draw_bake(layout: bpy.types.UILayout, scene: bpy.types.Scene) -> None:
+    box = layout.box()
+    box.label(text="Bake", icon="RENDER_STILL")
+    box.enabled = scene.gl_lighting.is_applied
+    row = box.row(align=True)
+    row.operator("gl_lighting.bake", text="Vertex Colors").target = "COLOR_ATTRIBUTE"
+    row.operator("gl_lighting.bake", text="Images").target = "IMAGE"
+    box.operator("gl_lighting.revert", text="Revert, Keep Baked",
+                 icon="LOOP_BACK").keep_baked = True
+
+
 class PropertiesPanel:
     bl_space_type = "PROPERTIES"
     bl_region_type = "WINDOW"
@@ -108,6 +119,7 @@ class SCENE_PT_gl_lighting(PropertiesPanel, bpy.types.Panel):
         row.operator("gl_lighting.restore_normals", text="", icon="LOOP_BACK")
 
         draw_light_count_note(layout, scene)
+        draw_bake(layout, scene)
         compare_ui.draw(layout, context)
 
 

@@ -30,6 +30,13 @@ _SCENE = by_name(SCENE_PARAMETERS)
 FOUR_PI_SQUARED = 4.0 * math.pi * math.pi
 
 
+def physical_scale(light_type: str) -> float:
+    """What a Physical light's colour × power is divided by to give its GL colour: a point
+    or spot light of power P gives radiance ρ·P·cosθ/(4π²d²), a sun of strength S gives
+    ρ·S·cosθ/π."""
+    return math.pi if light_type == "SUN" else FOUR_PI_SQUARED
+
+
 @dataclass(frozen=True)
 class LightSource:
     """A Blender light object as a GL light: what to build and where values come from."""
@@ -79,13 +86,12 @@ def _drive_unit_axis(node: bpy.types.Node, obj: bpy.types.Object) -> None:
 
 def _color_driver(source: LightSource, field: str, node: bpy.types.Node) -> None:
     """Drive a Combine XYZ with the light's GL colour (CLASSIC), or with the colour that
-    makes GL's diffuse term equal Cycles' direct Lambert lighting (PHYSICAL): a point or
-    spot light of power P gives radiance ρ·P·cosθ/(4π²d²), a sun of strength S gives
-    ρ·S·cosθ/π."""
+    makes GL's diffuse term equal Cycles' direct Lambert lighting (PHYSICAL, see
+    :func:`physical_scale`)."""
     light = source.object.data
     for i in range(3):
         if source.mode == "PHYSICAL":
-            scale = math.pi if light.type == "SUN" else FOUR_PI_SQUARED
+            scale = physical_scale(light.type)
             variables = [Var("c", light, f"color[{i}]"), Var("e", light, "energy")]
             expression = f"c*e/{scale!r}"
             if hasattr(light, "exposure"):  # Blender 5.0: the power scales by 2^exposure

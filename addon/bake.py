@@ -1,0 +1,405 @@
+"""Bake the GL look into the scene's own data: colour attributes (per face corner) or images
+(per texel of the active UV map), computed by the numpy evaluator from the evaluated meshes,
+shown unlit by the materials (``bake_nodes``), undone by Revert (``baked_data``).
+
+Everything is computed first and written at the end, so an interrupted bake (a progress
+callback that raises, Ctrl-C) leaves no half-written attribute or image.
+
+COLOR_ATTRIBUTE: Gouraud and Phong scenes are lit at each corner's vertex with the corner's
+normal (as GL lights a vertex); Flat gives each corner its face's colour, lit at the mean of
+the face's corners with the face normal (what the per-face group stores, vertex_model.py).
+The attribute goes into the object's own mesh, so the evaluated mesh must have the same
+corners: an object whose modifiers change the topology is skipped with a warning.
+IMAGE: the per-pixel (Phong) look at each texel centre of the active UV map.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import bpy
+import numpy as np
+
+from ..node_groups import bake_math, model, numpy_shading
+from . import bake_nodes, baked_data, look, material_tree, scene_reader, scene_values
+
+TARGETS = ("COLOR_ATTRIBUTE", "IMAGE")
+COLOR_SPACES = ("AS_IS", "DISPLAY")
+IMAGE_SIZES = (8, 16384)
+IMAGE_PREFIX = "GL Bake "
+BACK_SUFFIX = " Back"
+GEOMETRY_TYPES = {"CURVE", "SURFACE", "META", "FONT", "CURVES", "POINTCLOUD", "VOLUME",
+                  "GPENCIL", "GREASEPENCIL"}
+
+Progress = Callable[[int, int, str], None]  # (objects done, objects in all, next object)
+
+
+class BakeError(Exception):
+    """The bake cannot run as asked; the message names what is wrong. Nothing was changed."""
+
+
+@dataclass
+class BakeReport:
+    objects: list[str] = field(default_factory=list)
+    skipped: list[str] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+
+    def summary(self, target: str) -> str:
+        what = "colour attributes" if target == "COLOR_ATTRIBUTE" else "images"
+        text = f"GL Lighting: baked {what} of {len(self.objects)} object(s)"
+        if self.skipped:
+            text += f"; skipped {len(self.skipped)}"
+        return text
+
+
+def image_name(obj: bpy.types.Object) -> str:
+    return IMAGE_PREFIX + obj.name
+
+
+@dataclass
+class _Lighting:
+    """The scene's lights and view at this frame, as the numpy evaluator takes them."""
+
+    features: model.SceneFeatures
+    lights: list[numpy_shading.Light]
+    view: scene_values.View
+    global_ambient: np.ndarray
+    prune: bool
+
+    @classmethod
+    def read(cls, scene: bpy.types.Scene) -> _Lighting:
+        reading = scene_reader.read_scene(scene)
+        return cls(reading.features, [scene_values.light(s) for s in reading.sources],
+                   scene_values.view(scene), scene_values.global_ambient(scene),
+                   scene.gl_lighting.prune)
+
+    def shade(self, obj: bpy.types.Object, slot: np.ndarray, positions: np.ndarray,
+              normals: np.ndarray) -> np.ndarray:
+        """Colours (N, 3) of points lit with their slot's material (``slot``: (N,))."""
+        out = np.zeros(positions.shape, dtype=np.float32)
+        materials = [s.material for s in obj.material_slots] or [None]
+        slot = np.clip(slot, 0, len(materials) - 1)
+        for k, material in enumerate(materials):
+            chosen = slot == k
+            if not chosen.any():
+                continue
+            features, values = scene_values.material(material, self.prune)
+            out[chosen] = numpy_shading.shade(
+                positions[chosen], normals[chosen], self.lights, features, values,
+                self.features, global_ambient=self.global_ambient, eye=self.view.eye,
+                view_axis=self.view.axis)
+        return out
+
+
+@dataclass
+class _Geometry:
+    """An evaluated mesh in world space, per corner."""
+
+    positions: np.ndarray  # (C, 3) the corner's vertex
+    normals: np.ndarray  # (C, 3) the corner's normal (split and custom normals included)
+    face_start: np.ndarray  # (F,)
+    face_size: np.ndarray  # (F,)
+    face_normals: np.ndarray  # (F, 3)
+    face_slot: np.ndarray  # (F,)
+
+    @classmethod
+    def read(cls, obj: bpy.types.Object, mesh: bpy.types.Mesh) -> _Geometry:
+        def get(collection, name: str, count: int, width: int, dtype) -> np.ndarray:
+            values = np.empty(count * width, dtype=dtype)
+            collection.foreach_get(name, values)
+            return values.reshape(count, width) if width > 1 else values
+
+        vertices = get(mesh.vertices, "co", len(mesh.vertices), 3, np.float32)
+        corner_vertex = get(mesh.loops, "vertex_index", len(mesh.loops), 1, np.int32)
+        faces = len(mesh.polygons)
+        matrix = np.array(obj.matrix_world, dtype=np.float64)
+        linear = matrix[:3, :3]
+        try:
+            normal_matrix = np.linalg.inv(linear)  # row vectors: n · M⁻¹ = (M⁻ᵀ n)ᵀ
+        except np.linalg.LinAlgError:  # scale 0: no normal, unlit (GL_NORMALIZE of 0)
+            normal_matrix = np.zeros((3, 3))
+        return cls(
+            positions=vertices[corner_vertex] @ linear.T + matrix[:3, 3],
+            normals=get(mesh.corner_normals, "vector", len(mesh.loops), 3, np.float32)
+            @ normal_matrix,
+            face_start=get(mesh.polygons, "loop_start", faces, 1, np.int32),
+            face_size=get(mesh.polygons, "loop_total", faces, 1, np.int32),
+            face_normals=get(mesh.polygon_normals, "vector", faces, 3, np.float32)
+            @ normal_matrix,
+            face_slot=get(mesh.polygons, "material_index", faces, 1, np.int32),
+        )
+
+    def corner_slot(self) -> np.ndarray:
+        return np.repeat(self.face_slot, self.face_size)
+
+    def face_centres(self) -> np.ndarray:
+        sums = np.add.reduceat(self.positions, self.face_start, axis=0) if len(
+            self.face_start) else np.zeros((0, 3))
+        return sums / self.face_size[:, None]
+
+
+@dataclass
+class _Result:
+    obj: bpy.types.Object
+    front: np.ndarray  # RGBA: (C, 4) corners or (H, W, 4) texels
+    back: np.ndarray | None = None
+    uv_map: str = ""
+    image: bpy.types.Image | None = None
+
+
+def _check_options(target: str, name: str, color_space: str, image_size: int) -> list[str]:
+    problems = []
+    if target not in TARGETS:
+        problems.append(f"target must be one of {', '.join(TARGETS)}, not {target!r}")
+    if color_space not in COLOR_SPACES:
+        problems.append(f"color_space must be one of {', '.join(COLOR_SPACES)}, "
+                        f"not {color_space!r}")
+    if target == "COLOR_ATTRIBUTE" and not name.strip():
+        problems.append("the attribute name is empty")
+    if target == "IMAGE" and not IMAGE_SIZES[0] <= image_size <= IMAGE_SIZES[1]:
+        problems.append(f"image_size {image_size} is out of range "
+                        f"({IMAGE_SIZES[0]}–{IMAGE_SIZES[1]})")
+    return problems
+
+
+def _candidates(scene: bpy.types.Scene, selected: list[bpy.types.Object] | None,
+                target: str, name: str) -> list[bpy.types.Object]:
+    """The lit mesh objects to bake; BakeError naming every one that cannot be."""
+    lit = look.applied_objects(scene)[1]
+    problems = []
+    if selected is None:
+        objects = lit
+    else:
+        lit_ids = {o.as_pointer() for o in lit}
+        objects = []
+        for obj in selected:
+            if obj.type in GEOMETRY_TYPES:
+                problems.append(f"'{obj.name}' is a {obj.type.lower()} object, not a mesh")
+            elif obj.type == "MESH" and obj.as_pointer() not in lit_ids:
+                problems.append(f"'{obj.name}' has no GL look (apply it first)")
+            elif obj.type == "MESH":
+                objects.append(obj)
+    users: dict[int, list[str]] = {}
+    for obj in objects:
+        mesh = obj.data
+        users.setdefault(mesh.as_pointer(), []).append(obj.name)
+        if mesh.library is not None or getattr(mesh, "override_library", None) is not None:
+            problems.append(f"'{obj.name}': its mesh '{mesh.name}' is linked from a library "
+                            "(read-only)")
+        elif target == "IMAGE" and mesh.uv_layers.active is None:
+            problems.append(f"'{obj.name}' has no UV map to bake an image on")
+        elif target == "COLOR_ATTRIBUTE":
+            for attribute in (name, name + BACK_SUFFIX):
+                if attribute in mesh.attributes and not baked_data.is_ours(mesh, attribute):
+                    problems.append(f"'{obj.name}': its mesh already has an attribute "
+                                    f"'{attribute}' that no bake made (choose another name)")
+        else:
+            image = bpy.data.images.get(image_name(obj))
+            if image is not None and not baked_data.is_our_image(image):
+                problems.append(f"an image '{image.name}' exists that no bake made (rename "
+                                "it to bake this object)")
+    problems += [f"objects {', '.join(names)} share one mesh: make each single-user "
+                 "(Object > Relations), as each is lit where it stands"
+                 for names in users.values() if len(names) > 1]
+    if target == "IMAGE":
+        problems += _shared_materials(objects)
+    if problems:
+        raise BakeError("Cannot bake: " + "; ".join(problems))
+    if not objects:
+        raise BakeError("Nothing to bake: no object has the GL look" if selected is None
+                        else "Nothing to bake: no lit mesh object is selected")
+    return objects
+
+
+def _shared_materials(objects: list[bpy.types.Object]) -> list[str]:
+    """An image per object needs a material per object."""
+    users: dict[str, list[str]] = {}
+    for obj in objects:
+        for material in {s.material.name for s in obj.material_slots if s.material}:
+            users.setdefault(material, []).append(obj.name)
+    return [f"material '{m}' is used by {', '.join(names)}: each object's image needs its "
+            "own material" for m, names in users.items() if len(names) > 1]
+
+
+def _finish(colors: np.ndarray, color_space: str, clamp: bool) -> tuple[np.ndarray, bool]:
+    """RGBA for storing: clamped to glTF's 0..1 (True if that changed a value; with GL's
+    clamp on, nothing is out of range), sRGB-decoded for DISPLAY."""
+    clamped = np.clip(colors, 0.0, 1.0)
+    changed = not clamp and bool(np.any(clamped != colors))
+    if color_space == "DISPLAY":
+        clamped = bake_math.srgb_decode(clamped)
+    alpha = np.ones((*clamped.shape[:-1], 1), dtype=np.float32)
+    return np.concatenate([clamped.astype(np.float32), alpha], axis=-1), changed
+
+
+def _corner_colors(lighting: _Lighting, obj: bpy.types.Object, geometry: _Geometry,
+                   shading: str, two_sided: bool) -> list[np.ndarray]:
+    sides = [1.0, -1.0] if two_sided else [1.0]  # back: lit with the reversed normal
+    if shading == "FLAT":
+        centres = geometry.face_centres()
+        return [np.repeat(lighting.shade(obj, geometry.face_slot, centres,
+                                         sign * geometry.face_normals),
+                          geometry.face_size, axis=0) for sign in sides]
+    slot = geometry.corner_slot()
+    return [lighting.shade(obj, slot, geometry.positions, sign * geometry.normals)
+            for sign in sides]
+
+
+def _texel_colors(lighting: _Lighting, obj: bpy.types.Object, mesh: bpy.types.Mesh,
+                  geometry: _Geometry, uv_map: str, size: int) -> np.ndarray:
+    layer = mesh.uv_layers[uv_map]
+    uv = np.empty(len(mesh.loops) * 2, dtype=np.float32)
+    layer.uv.foreach_get("vector", uv)
+    mesh.calc_loop_triangles()
+    triangles = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int32)
+    mesh.loop_triangles.foreach_get("loops", triangles)
+    triangles = triangles.reshape(-1, 3)
+    slots = np.empty(len(mesh.loop_triangles), dtype=np.int32)
+    mesh.loop_triangles.foreach_get("material_index", slots)
+    texels = bake_math.rasterize(uv.reshape(-1, 2)[triangles], size, size)
+    positions = bake_math.interpolate(geometry.positions, triangles, texels)
+    normals = bake_math.interpolate(geometry.normals, triangles, texels)
+    image = np.zeros((size * size, 3), dtype=np.float64)
+    image[texels.index] = lighting.shade(obj, slots[texels.triangle], positions, normals)
+    covered = np.zeros(size * size, dtype=bool)
+    covered[texels.index] = True
+    return bake_math.pad(image.reshape(size, size, 3), covered.reshape(size, size))
+
+
+def _compute(scene: bpy.types.Scene, objects: list[bpy.types.Object], target: str,
+             color_space: str, image_size: int, report: BakeReport,
+             progress: Progress | None) -> list[_Result]:
+    settings = scene.gl_lighting
+    lighting = _Lighting.read(scene)
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    results, clamped = [], []
+    for done, obj in enumerate(objects):
+        if progress is not None:
+            progress(done, len(objects), obj.name)
+        evaluated = obj.evaluated_get(depsgraph)
+        mesh = evaluated.data
+        if target == "COLOR_ATTRIBUTE" and (len(mesh.loops), len(mesh.polygons)) != (
+                len(obj.data.loops), len(obj.data.polygons)):
+            report.skipped.append(
+                f"'{obj.name}': its modifiers change the topology ({len(obj.data.loops)} → "
+                f"{len(mesh.loops)} corners), so the colours have no place in its own mesh; "
+                "apply the modifiers or bake to an image")
+            continue
+        uv_map = obj.data.uv_layers.active.name if target == "IMAGE" else ""
+        if uv_map and uv_map not in mesh.uv_layers:
+            report.skipped.append(f"'{obj.name}': its modifiers remove the UV map '{uv_map}'")
+            continue
+        geometry = _Geometry.read(evaluated, mesh)
+        if target == "IMAGE":
+            sides = [_texel_colors(lighting, obj, mesh, geometry, uv_map, image_size)]
+        else:
+            sides = _corner_colors(lighting, obj, geometry, settings.shading,
+                                   lighting.features.two_sided)
+        finished = [_finish(colors, color_space, lighting.features.clamp) for colors in sides]
+        if any(changed for _, changed in finished):
+            clamped.append(obj.name)
+        results.append(_Result(obj, finished[0][0],
+                               finished[1][0] if len(finished) > 1 else None, uv_map))
+    if progress is not None:
+        progress(len(objects), len(objects), "")
+    if clamped:
+        report.warnings.append(
+            f"clamping is off: colours above 1 were clamped to 1 (glTF's range) on "
+            f"{', '.join(repr(n) for n in clamped)}")
+    return results
+
+
+def _write_attribute(mesh: bpy.types.Mesh, name: str, rgba: np.ndarray):
+    attribute = mesh.attributes.get(name)
+    if attribute is not None and (attribute.data_type, attribute.domain) != (
+            "FLOAT_COLOR", "CORNER"):
+        mesh.attributes.remove(attribute)
+        attribute = None
+    if attribute is None:
+        attribute = mesh.color_attributes.new(name, "FLOAT_COLOR", "CORNER")
+    attribute.data.foreach_set("color", rgba.ravel())
+    return attribute
+
+
+def _write_attributes(result: _Result, name: str) -> None:
+    mesh = result.obj.data
+    found = baked_data.record(mesh)
+    back = name + BACK_SUFFIX
+    _write_attribute(mesh, name, result.front)
+    if result.back is not None:
+        _write_attribute(mesh, back, result.back)
+    elif back in mesh.attributes and baked_data.is_ours(mesh, back):
+        mesh.attributes.remove(mesh.attributes[back])  # an earlier two-sided bake's
+    written = [name] + ([back] if result.back is not None else [])
+    found["attributes"] = sorted({*found["attributes"], *written} & set(mesh.attributes.keys()))
+    mesh[baked_data.RECORD] = found
+    baked_data.set_color_index(mesh, name, name)
+
+
+def _write_image(result: _Result) -> bpy.types.Image:
+    name = image_name(result.obj)
+    height, width = result.front.shape[:2]
+    image = bpy.data.images.get(name)
+    if image is not None and (not image.is_float or tuple(image.size) != (width, height)):
+        bpy.data.images.remove(image)  # ours (checked before): replaced, never ``.001``
+        image = None
+    if image is None:
+        image = bpy.data.images.new(name, width, height, alpha=True, float_buffer=True)
+    image[baked_data.IMAGE_TAG] = True
+    image.pixels.foreach_set(result.front.ravel())
+    image.pack()  # saved inside the .blend (as OpenEXR, 32-bit float)
+    mesh = result.obj.data
+    found = baked_data.record(mesh)
+    found["images"] = sorted({*found["images"], name})
+    mesh[baked_data.RECORD] = found
+    return image
+
+
+def bake(scene: bpy.types.Scene, *, target: str = "COLOR_ATTRIBUTE", name: str = "GL Bake",
+         objects: list[bpy.types.Object] | None = None, color_space: str = "AS_IS",
+         image_size: int = 1024, progress: Progress | None = None) -> BakeReport:
+    """Bake the GL look of the scene's lit objects (``objects``: only those of them) at the
+    current frame. ``scene`` must be the context's scene (its depsgraph is evaluated)."""
+    problems = _check_options(target, name, color_space, image_size)
+    if problems:
+        raise BakeError("Cannot bake: " + "; ".join(problems))
+    if scene != bpy.context.scene:
+        raise BakeError(f"Cannot bake scene '{scene.name}': it is not the active scene")
+    if not scene.gl_lighting.is_applied:
+        raise BakeError("Nothing to bake: apply the GL look first")
+    try:
+        look.check_scene(scene)
+    except look.LookError as error:
+        raise BakeError(str(error)) from None
+    chosen = _candidates(scene, objects, target, name)
+    report = BakeReport()
+    results = _compute(scene, chosen, target, color_space, image_size, report, progress)
+
+    # Write: nothing below calls back, so it is not interrupted half-way.
+    baked = {r.obj.as_pointer() for r in results}
+    materials: dict[str, tuple[bpy.types.Material, _Result]] = {}
+    for result in results:
+        if target == "COLOR_ATTRIBUTE":
+            _write_attributes(result, name)
+        else:
+            result.image = _write_image(result)
+        report.objects.append(result.obj.name)
+        for slot in result.obj.material_slots:
+            if slot.material is not None and material_tree.is_applied(slot.material):
+                materials[slot.material.name_full] = (slot.material, result)
+    for material, result in materials.values():
+        if target == "COLOR_ATTRIBUTE":
+            bake_nodes.show_attribute(material, name,
+                                      name + BACK_SUFFIX if result.back is not None else None)
+        else:
+            bake_nodes.show_image(material, result.image, result.uv_map)
+    unbaked = sorted({o.name for o in look.applied_objects(scene)[1]
+                      if o.as_pointer() not in baked
+                      and any(s.material and s.material.name_full in materials
+                              for s in o.material_slots)})
+    if unbaked:
+        report.warnings.append(f"{', '.join(repr(n) for n in unbaked)} share a baked "
+                               "material but were not baked: they show it without the bake")
+    return report
+

@@ -1,0 +1,102 @@
+"""Showing a bake in the material: the baked colours straight into an active Material Output,
+unlit, as Blender renders a colour in a shader socket (emission of strength 1) and as the glTF
+exporter recognises ``KHR_materials_unlit`` (with ``COLOR_0`` when the colour is a Color
+Attribute, ``baseColorTexture`` when it is an Image Texture).
+
+The nodes are tagged like Apply's (``material_tree``), so Revert removes them and restores
+the outputs Apply recorded. With two-sided lighting the renderers pick front or back by
+facing through outputs of their own target (an output of the exact target wins over an
+All output); the exporter reads only the active output, which shows the front colour
+(glTF has one colour per vertex).
+"""
+
+from __future__ import annotations
+
+import bpy
+
+from . import material_tree
+from .material_tree import ROLE_BAKE_OUTPUT, TAG, new_owned, owned_nodes
+
+ROLE_FRONT, ROLE_BACK, ROLE_FACING, ROLE_MIX = "bake_front", "bake_back", "bake_facing", "bake_mix"
+ROLE_IMAGE, ROLE_UV = "bake_image", "bake_uv"
+RENDER_TARGETS = {"bake_output_cycles": "CYCLES", "bake_output_eevee": "EEVEE"}
+_NAMES = {ROLE_FRONT: "GL Bake Color", ROLE_BACK: "GL Bake Back Color",
+          ROLE_FACING: "GL Bake Facing", ROLE_MIX: "GL Bake Front or Back",
+          ROLE_IMAGE: "GL Bake Image", ROLE_UV: "GL Bake UV",
+          "bake_output_cycles": "GL Bake Output (Cycles)",
+          "bake_output_eevee": "GL Bake Output (EEVEE)"}
+
+
+def is_bake_role(role: str) -> bool:
+    return role.startswith("bake_")
+
+
+def remove(material: bpy.types.Material) -> None:
+    """Take a bake off the material: the live look's output is active again."""
+    tree = material.node_tree
+    for role, node in owned_nodes(tree).items():
+        if is_bake_role(role):
+            tree.nodes.remove(node)
+    output = owned_nodes(tree).get(material_tree.ROLE_OUTPUT)
+    if output is not None:
+        output.is_active_output = True
+
+
+def _node(tree: bpy.types.NodeTree, role: str, bl_idname: str, x: float, y: float):
+    node = new_owned(tree, role, bl_idname, _NAMES.get(role, ""))
+    node.location = (x, y)
+    return node
+
+
+def _origin(tree: bpy.types.NodeTree) -> tuple[float, float]:
+    right = max((n.location.x for n in tree.nodes if TAG not in n), default=0.0)
+    return right + 300.0, -200.0
+
+
+def _show(tree: bpy.types.NodeTree, color: bpy.types.NodeSocket, x: float, y: float) -> None:
+    output = _node(tree, ROLE_BAKE_OUTPUT, "ShaderNodeOutputMaterial", x + 500.0, y)
+    output.target = "ALL"
+    tree.links.new(color, output.inputs["Surface"])
+    output.is_active_output = True
+
+
+def show_attribute(material: bpy.types.Material, front: str, back: str | None) -> None:
+    """The colour attribute ``front`` (``back`` on back faces, if given), unlit."""
+    remove(material)
+    tree = material.node_tree
+    x, y = _origin(tree)
+    front_node = _node(tree, ROLE_FRONT, "ShaderNodeVertexColor", x, y)
+    front_node.layer_name = front
+    _show(tree, front_node.outputs["Color"], x, y)
+    if back is None:
+        return
+    back_node = _node(tree, ROLE_BACK, "ShaderNodeVertexColor", x, y - 150.0)
+    back_node.layer_name = back
+    facing = _node(tree, ROLE_FACING, "ShaderNodeNewGeometry", x, y + 250.0)
+    mix = _node(tree, ROLE_MIX, "ShaderNodeMix", x + 250.0, y - 150.0)
+    mix.data_type = "RGBA"
+    by_id = {s.identifier: s for s in mix.inputs}
+    tree.links.new(facing.outputs["Backfacing"], by_id["Factor_Float"])
+    tree.links.new(front_node.outputs["Color"], by_id["A_Color"])
+    tree.links.new(back_node.outputs["Color"], by_id["B_Color"])
+    result = next(s for s in mix.outputs if s.identifier == "Result_Color")
+    for k, (role, target) in enumerate(RENDER_TARGETS.items()):
+        output = _node(tree, role, "ShaderNodeOutputMaterial", x + 500.0, y - 150.0 * (k + 1))
+        output.target = target
+        tree.links.new(result, output.inputs["Surface"])
+    # A new output may have taken the active flag: the exporter reads the active one.
+    owned_nodes(tree)[ROLE_BAKE_OUTPUT].is_active_output = True
+
+
+def show_image(material: bpy.types.Material, image: bpy.types.Image, uv_map: str) -> None:
+    """The baked image on the UV map it was baked on, unlit."""
+    remove(material)
+    tree = material.node_tree
+    x, y = _origin(tree)
+    uv = _node(tree, ROLE_UV, "ShaderNodeUVMap", x - 200.0, y)
+    uv.uv_map = uv_map
+    texture = _node(tree, ROLE_IMAGE, "ShaderNodeTexImage", x, y)
+    texture.image = image
+    texture.interpolation = "Linear"
+    tree.links.new(uv.outputs["UV"], texture.inputs["Vector"])
+    _show(tree, texture.outputs["Color"], x, y)

@@ -1,0 +1,77 @@
+"""The current values of the GL inputs, read from Blender data as the source groups' drivers
+read them (``node_groups/sources.py``), for the numpy evaluator: what the live look shows at
+this frame, computed without a renderer (the bake)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import bpy
+import numpy as np
+
+from ..node_groups.model import MaterialFeatures
+from ..node_groups.numpy_shading import Light
+from ..node_groups.parameters import LIGHT_PARAMETERS, MATERIAL_PARAMETERS, SCENE_PARAMETERS
+from ..node_groups.sources import LightSource, physical_scale
+from . import material_tree, scene_reader, storage
+
+
+def _unit_z_axis(obj: bpy.types.Object) -> np.ndarray:
+    """The object's world +Z axis, normalized as the driver does (zero stays zero)."""
+    axis = np.array(obj.matrix_world.col[2][:3], dtype=np.float64)
+    return axis / max(float(np.sqrt(axis @ axis)), 1e-30)
+
+
+def light(source: LightSource) -> Light:
+    obj, data = source.object, source.object.data
+    values: dict[str, object] = {}
+    for name in source.features.fields():
+        if name == "position":
+            values[name] = np.array(obj.matrix_world.translation, dtype=np.float64)
+        elif name == "axis":
+            values[name] = _unit_z_axis(obj)
+        elif name == "cos_cutoff":
+            values[name] = math.cos(data.spot_size * 0.5)
+        elif source.mode == "PHYSICAL":
+            if name in ("ambient", "diffuse", "specular"):
+                exposure = 2.0 ** getattr(data, "exposure", 0.0)
+                values[name] = (np.array(data.color, dtype=np.float64) * data.energy
+                                * exposure / physical_scale(data.type))
+            else:  # (0, 0, 1): the inverse-square law
+                values[name] = 1.0
+        else:
+            parameter = next(p for p in LIGHT_PARAMETERS if p.name == name)
+            values[name] = storage.get_value(data, parameter)
+    return Light(source.features, values)
+
+
+@dataclass(frozen=True)
+class View:
+    """GL's eye: its position (local viewer) and the eye-space +Z axis in world space."""
+
+    eye: np.ndarray
+    axis: np.ndarray
+
+
+def view(scene: bpy.types.Scene) -> View:
+    camera = scene.camera
+    if camera is None:  # only with the local viewer (look.check_scene), which ignores it
+        return View(np.zeros(3), np.array([0.0, 0.0, 1.0]))
+    return View(np.array(camera.matrix_world.translation, dtype=np.float64),
+                _unit_z_axis(camera))
+
+
+def global_ambient(scene: bpy.types.Scene) -> np.ndarray:
+    return np.array(storage.get_value(scene, SCENE_PARAMETERS[0]), dtype=np.float64)
+
+
+def material(material: bpy.types.Material | None, prune: bool
+             ) -> tuple[MaterialFeatures, dict[str, object]]:
+    """The features and values a slot lights with: its material's when the GL look is on
+    it, GL's default material otherwise (as the per-vertex groups do)."""
+    if material is None or not material_tree.is_applied(material):
+        return (scene_reader.default_material_features(),
+                {p.name: p.default for p in MATERIAL_PARAMETERS})
+    return (scene_reader.material_features(material, prune),
+            {p.name: storage.get_value(material, p) for p in MATERIAL_PARAMETERS})
