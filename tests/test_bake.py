@@ -1,0 +1,295 @@
+"""Baking the GL look (``bpy.ops.gl_lighting.bake``): colour attributes equal the float64
+reference at every corner, images at every texel centre; the baked render equals the live
+one; Revert restores everything exactly; bad input and interruptions change nothing."""
+
+from __future__ import annotations
+
+import math
+
+import bpy
+import exact_render
+import gl_reference as ref
+import numpy as np
+import pytest
+import tree_dump as td
+from test_shading_modes import (
+    _camera,
+    _colors,
+    _corner_data,
+    _expected,
+    _light,
+    _link,
+    _material,
+    _ref_light,
+    _ref_material,
+    _scene,
+    _world,
+)
+
+TOLERANCE = 1e-5
+
+
+def srgb_to_linear(c: np.ndarray) -> np.ndarray:
+    """IEC 61966-2-1, written here again so the test does not check the code by itself."""
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def _corner_reference(obj, cam, lights, materials, scene_ref, backfacing=False):
+    points, normals, material_index = _corner_data(obj.data)
+    points, normals = _world(obj, points, normals)
+    return _expected(points, normals, material_index, backfacing, cam, lights, materials,
+                     scene_ref)
+
+
+def _color_state(mesh) -> tuple[str, str]:
+    colors = mesh.color_attributes
+    names = [a.name for a in colors]
+    return names[colors.active_color_index], names[colors.render_color_index]
+
+
+@pytest.mark.parametrize("shading", ["GOURAUD", "PHONG"])
+@pytest.mark.parametrize("two_sided", [False, True])
+def test_corner_colors_equal_reference(gl, shading, two_sided):
+    obj, cam, lights, materials, scene_ref = _scene(shading, two_sided)
+    assert bpy.ops.gl_lighting.bake() == {"FINISHED"}
+    attribute = obj.data.attributes["GL Bake"]  # in the object's own mesh
+    assert (attribute.data_type, attribute.domain) == ("FLOAT_COLOR", "CORNER")
+    assert _color_state(obj.data) == ("GL Bake", "GL Bake")
+    expected = _corner_reference(obj, cam, lights, materials, scene_ref)
+    got = _colors(obj.data, "GL Bake")
+    assert np.abs(got - expected).max() <= TOLERANCE
+    assert expected.std() > 0.05
+    if two_sided:
+        back = _corner_reference(obj, cam, lights, materials, scene_ref, backfacing=True)
+        assert np.abs(_colors(obj.data, "GL Bake Back") - back).max() <= TOLERANCE
+        assert np.abs(back - expected).max() > 0.05
+    else:
+        assert "GL Bake Back" not in obj.data.attributes
+
+
+def test_flat_corners_take_their_face_colour_lit_at_its_centre(gl):
+    obj, cam, lights, materials, scene_ref = _scene("FLAT")
+    assert bpy.ops.gl_lighting.bake(name="Flat") == {"FINISHED"}
+    mesh = obj.data
+    vertices = np.array([v.co for v in mesh.vertices])
+    centres = np.array([vertices[list(p.vertices)].mean(axis=0) for p in mesh.polygons])
+    normals = np.array([p.normal for p in mesh.polygons])
+    material_index = np.array([p.material_index for p in mesh.polygons])
+    points, normals = _world(obj, centres, normals)
+    faces = _expected(points, normals, material_index, False, cam, lights, materials,
+                      scene_ref)
+    expected = np.repeat(faces, [p.loop_total for p in mesh.polygons], axis=0)
+    assert np.abs(_colors(mesh, "Flat") - expected).max() <= TOLERANCE
+
+
+def test_display_color_space_stores_srgb_decoded_values(gl):
+    obj, cam, lights, materials, scene_ref = _scene("GOURAUD")
+    assert bpy.ops.gl_lighting.bake(color_space="DISPLAY") == {"FINISHED"}
+    expected = srgb_to_linear(_corner_reference(obj, cam, lights, materials, scene_ref))
+    assert np.abs(_colors(obj.data, "GL Bake") - expected).max() <= TOLERANCE
+
+
+def _open_towards_camera(obj, cam) -> None:
+    """Delete the faces the camera looks at, so that it sees the inside (back faces)."""
+    import bmesh
+
+    to_camera = np.array(cam.matrix_world.translation) - np.array(obj.matrix_world.translation)
+    m = np.array(obj.matrix_world)
+    bm = bmesh.new()
+    bm.from_mesh(obj.data)
+    facing = [f for f in bm.faces
+              if (m[:3, :3] @ np.array(f.calc_center_median())) @ to_camera > 0.4]
+    bmesh.ops.delete(bm, geom=facing, context="FACES")
+    bm.to_mesh(obj.data)
+    bm.free()
+    obj.data.update()
+
+
+@pytest.mark.parametrize("two_sided", [False, True])
+def test_baked_render_equals_live_gouraud_render(gl, two_sided):
+    obj, cam, *_ = _scene("GOURAUD", two_sided)
+    if two_sided:
+        _open_towards_camera(obj, cam)
+    bpy.context.view_layer.update()
+    scene = bpy.context.scene
+    exact_render.set_up_exact_cycles(scene, 48, 36)
+    live = exact_render.render(scene)
+    assert bpy.ops.gl_lighting.bake() == {"FINISHED"}
+    baked = exact_render.render(scene)
+    covered = live.covered
+    assert covered.sum() > 200
+    assert np.array_equal(covered, baked.covered)
+    assert np.abs(live.color[covered] - baked.color[covered]).max() <= TOLERANCE
+    if two_sided:  # the inside shows: back faces, whose outward side faces away
+        outward = live.position[covered] - np.array(obj.matrix_world.translation)
+        to_eye = np.array(cam.matrix_world.translation) - live.position[covered]
+        assert (np.einsum("ij,ij->i", outward, to_eye) < 0).sum() > 50
+
+
+def _user_colors(obj) -> None:
+    """The user's own colour attributes, the second one active and rendered."""
+    mesh = obj.data
+    for name in ("Paint", "Dirt"):
+        mesh.color_attributes.new(name, "BYTE_COLOR", "POINT")
+    mesh.color_attributes.active_color_index = 1
+    mesh.color_attributes.render_color_index = 1
+
+
+def test_revert_restores_everything_exactly_and_removes_the_bake(gl):
+    scene = td.basic_scene()
+    materials = td.interesting_materials(td.COMMON)
+    objects = []
+    for i, material in enumerate(materials.values()):
+        bpy.ops.mesh.primitive_uv_sphere_add(segments=8, ring_count=4,
+                                             location=(2.0 * i, 0.0, 0.0))
+        obj = bpy.context.active_object
+        obj.data.materials.append(material)
+        _user_colors(obj)
+        objects.append(obj)
+    td.settle()
+    before = td.dump_file()
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    assert bpy.ops.gl_lighting.bake() == {"FINISHED"}
+    assert bpy.ops.gl_lighting.bake(target="IMAGE", image_size=16) == {"FINISHED"}
+    assert all("GL Bake" in o.data.attributes for o in objects)
+    assert {f"GL Bake {o.name}" for o in objects} <= set(bpy.data.images.keys())
+    assert bpy.ops.gl_lighting.revert() == {"FINISHED"}
+    td.settle()
+    td.assert_same(before, td.dump_file(), "the file after apply, bake, revert")
+    assert not any(i.name.startswith("GL Bake") for i in bpy.data.images)
+    assert all(_color_state(o.data) == ("Dirt", "Dirt") for o in objects)
+
+
+def test_revert_keep_baked_keeps_attributes_and_images_as_user_data(gl):
+    scene = td.basic_scene()
+    material = td.new_material("Kept")
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=8, ring_count=4)
+    obj = bpy.context.active_object
+    obj.data.materials.append(material)
+    td.settle()
+    before = td.dump_file()["materials"]
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    assert bpy.ops.gl_lighting.bake() == {"FINISHED"}
+    assert bpy.ops.gl_lighting.bake(target="IMAGE", image_size=16) == {"FINISHED"}
+    baked = _colors(obj.data, "GL Bake")
+    assert bpy.ops.gl_lighting.revert(keep_baked=True) == {"FINISHED"}
+    td.assert_same(before, td.dump_file()["materials"], "the materials")
+    assert np.array_equal(_colors(obj.data, "GL Bake"), baked)
+    image = bpy.data.images[f"GL Bake {obj.name}"]
+    assert image.use_fake_user and "gl_lighting_bake" not in image
+    assert "gl_lighting_bake" not in obj.data
+    assert scene.gl_lighting.is_applied is False
+
+
+def test_baking_twice_replaces(gl):
+    obj, *_ = _scene("GOURAUD", two_sided=True)
+    obj.data.uv_layers.new(name="UVMap")
+    for _ in range(2):
+        assert bpy.ops.gl_lighting.bake() == {"FINISHED"}
+        assert bpy.ops.gl_lighting.bake(target="IMAGE", image_size=16) == {"FINISHED"}
+    assert bpy.ops.gl_lighting.bake(target="IMAGE", image_size=32) == {"FINISHED"}
+    bpy.context.scene.gl_lighting.two_sided = False
+    assert bpy.ops.gl_lighting.bake() == {"FINISHED"}
+    names = [a.name for a in obj.data.attributes]
+    assert names.count("GL Bake") == 1 and "GL Bake Back" not in names
+    images = [i.name for i in bpy.data.images if i.name.startswith("GL Bake")]
+    assert images == [f"GL Bake {obj.name}"]
+    assert tuple(bpy.data.images[images[0]].size) == (32, 32)
+    for material in (s.material for s in obj.material_slots):
+        nodes = [n.name for n in material.node_tree.nodes]
+        assert not any(n[-4:-3] == "." and n[-3:].isdigit() for n in nodes), nodes
+
+
+def _plane_scene(size: float = 3.0):
+    """A rotated, non-uniformly scaled plane whose UV map is its own x, y on [0, 1]², lit by
+    a spot and a point light, with a specular material, seen by the camera."""
+    cam = _camera()
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=6, y_subdivisions=4, size=size)
+    obj = bpy.context.active_object
+    obj.rotation_euler = (math.radians(80), 0.0, math.radians(15))
+    obj.scale = (1.2, 0.8, 1.0)
+    uv = obj.data.uv_layers.active.uv
+    for corner, loop in zip(uv, obj.data.loops, strict=True):
+        co = obj.data.vertices[loop.vertex_index].co
+        corner.vector = (co.x / size + 0.5, co.y / size + 0.5)
+    material = _material("Shiny", diffuse=(0.7, 0.5, 0.2), specular=(0.9, 0.9, 0.9),
+                         shininess=16.0)
+    obj.data.materials.append(material)
+    lights = [_light("SPOT", (1.0, -3.0, 1.5), (math.radians(70), 0, math.radians(20)),
+                     spot_exponent=4.0, quadratic_attenuation=0.05),
+              _light("POINT", (-1.5, -2.0, 0.5), diffuse=(0.2, 0.5, 0.9))]
+    bpy.context.scene.gl_lighting.local_viewer = True
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    return obj, cam, lights, material, size
+
+
+def _plane_reference(obj, cam, lights, material, size, n):
+    """The GL look at the texel centres of an n×n image, from the plane's own equation."""
+    centres = (np.arange(n) + 0.5) / n
+    u, v = np.meshgrid(centres, centres)  # row j = v, bottom row first
+    local = np.stack([(u - 0.5) * size, (v - 0.5) * size, np.zeros_like(u)], -1).reshape(-1, 3)
+    normals = np.broadcast_to([0.0, 0.0, 1.0], local.shape)
+    points, normals = _world(obj, local, normals)
+    return ref.shade(points, normals, np.zeros(len(points), bool),
+                     eye=np.array(cam.matrix_world.translation),
+                     view_axis=np.array(cam.matrix_world.col[2][:3]),
+                     lights=[_ref_light(o) for o in lights], material=_ref_material(material),
+                     scene=ref.scene(local_viewer=True)).reshape(n, n, 3)
+
+
+def _pixels(image) -> np.ndarray:
+    w, h = image.size
+    values = np.empty(w * h * 4, dtype=np.float32)
+    image.pixels.foreach_get(values)
+    return values.reshape(h, w, 4)
+
+
+def test_image_equals_reference_at_texel_centres(gl):
+    obj, cam, lights, material, size = _plane_scene()
+    assert bpy.ops.gl_lighting.bake(target="IMAGE", image_size=48) == {"FINISHED"}
+    image = bpy.data.images[f"GL Bake {obj.name}"]
+    assert image.is_float and tuple(image.size) == (48, 48)
+    assert image.packed_file is not None
+    pixels = _pixels(image)
+    expected = _plane_reference(obj, cam, lights, material, size, 48)
+    assert np.abs(pixels[..., :3] - expected).max() <= TOLERANCE
+    assert expected.std() > 0.05
+    assert np.all(pixels[..., 3] == 1.0)
+    nodes = {n.name: n for n in material.node_tree.nodes}
+    assert nodes["GL Bake Image"].image == image
+    assert nodes["GL Bake Output"].is_active_output
+
+
+def test_image_texels_outside_every_face_are_padded_from_their_neighbours(gl):
+    obj, *_ = _plane_scene()
+    uv = obj.data.uv_layers.active.uv
+    for corner in uv:  # the faces cover the middle of the image only
+        corner.vector = 0.25 + 0.5 * np.array(corner.vector)
+    assert bpy.ops.gl_lighting.bake(target="IMAGE", image_size=32) == {"FINISHED"}
+    rgb = _pixels(bpy.data.images[f"GL Bake {obj.name}"])[..., :3].astype(np.float64)
+    inner = rgb[8:24, 8:24]
+    assert np.isfinite(rgb).all()
+    # The ring just outside is the mean of its covered neighbours (three below each) ...
+    below = rgb[8]
+    assert np.abs(rgb[7, 9:23] - (below[8:22] + below[9:23] + below[10:24]) / 3).max() < 1e-6
+    # ... and far texels lie within the covered range: no black seeps into a mip level.
+    low, high = inner.min(axis=(0, 1)), inner.max(axis=(0, 1))
+    assert np.all(rgb >= low - 1e-6) and np.all(rgb <= high + 1e-6)
+    half = rgb.reshape(16, 2, 16, 2, 3).mean(axis=(1, 3))
+    assert np.all(half >= low - 1e-6)
+
+
+def test_a_modifier_that_changes_topology_skips_the_object_with_a_warning(gl):
+    obj, *_ = _scene("GOURAUD")
+    other = obj.copy()
+    other.data = obj.data.copy()
+    _link(other).location.x += 3
+    bpy.ops.gl_lighting.apply()
+    subdivision = obj.modifiers.new("Subdivision", "SUBSURF")
+    subdivision.levels = 1
+    obj.modifiers.move(len(obj.modifiers) - 1, 0)  # before the look's own modifier
+    report = gl.addon.bake.bake(bpy.context.scene)
+    assert report.objects == [other.name]
+    assert len(report.skipped) == 1 and obj.name in report.skipped[0]
+    assert "topology" in report.skipped[0]
+    assert "GL Bake" not in obj.data.attributes
