@@ -293,3 +293,81 @@ def test_a_modifier_that_changes_topology_skips_the_object_with_a_warning(gl):
     assert len(report.skipped) == 1 and obj.name in report.skipped[0]
     assert "topology" in report.skipped[0]
     assert "GL Bake" not in obj.data.attributes
+
+
+def _snapshot() -> dict:
+    return {"file": td.dump_file(), "images": sorted(i.name for i in bpy.data.images),
+            "colors": {m.name: (m.color_attributes.active_color_index,
+                                m.color_attributes.render_color_index)
+                       for m in bpy.data.meshes}}
+
+
+def _assert_refused(expected_names: list[str], **options) -> None:
+    before = _snapshot()
+    with pytest.raises(RuntimeError) as error:
+        bpy.ops.gl_lighting.bake(**options)
+    message = str(error.value)
+    for name in expected_names:
+        assert name in message, message
+    td.assert_same(before, _snapshot(), "the file after a refused bake")
+
+
+def test_bad_input_is_reported_at_once_and_changes_nothing(gl):
+    obj, *_ = _scene("GOURAUD")
+    obj.data.uv_layers.new(name="UVMap")
+    bpy.ops.mesh.primitive_cube_add(location=(4.0, 0.0, 0.0))
+    cube = bpy.context.active_object
+    while cube.data.uv_layers:
+        cube.data.uv_layers.remove(cube.data.uv_layers[0])
+    cube.data.materials.append(_material("Cube"))
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    _assert_refused(["'Cube' has no UV map"], target="IMAGE")
+    _assert_refused(["image_size 4 is out of range"], target="IMAGE", image_size=4)
+    _assert_refused(["image_size 20000"], target="IMAGE", image_size=20000)
+    curve = _link(bpy.data.objects.new("Curve", bpy.data.curves.new("Curve", "CURVE")))
+    for o in bpy.context.scene.objects:
+        o.select_set(o in (curve, cube))
+    _assert_refused(["'Curve' is a curve object"], selected_only=True)
+    painted = obj.data.color_attributes.new("Paint", "FLOAT_COLOR", "CORNER")
+    painted.data[0].color = (0.1, 0.2, 0.3, 1.0)
+    _assert_refused(["attribute 'Paint' that no bake made"], name="Paint")
+
+
+def test_a_linked_mesh_is_refused(gl, tmp_path):
+    mesh = td.grid_mesh("Library Quad")
+    mesh.materials.append(_material("Library Material"))
+    library = tmp_path / "library.blend"
+    bpy.data.libraries.write(str(library), {mesh})
+    bpy.ops.wm.read_homefile(use_empty=True)
+    with bpy.data.libraries.load(str(library), link=True) as (_, target):
+        target.meshes = ["Library Quad"]
+    linked = _link(bpy.data.objects.new("Linked", target.meshes[0]))
+    linked.material_slots[0].link = "OBJECT"  # a local material on the local object
+    linked.material_slots[0].material = _material("Local")
+    _camera()
+    _light("POINT", (1.0, -3.0, 2.0))
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    _assert_refused(["'Linked'", "linked from a library"])
+
+
+def test_an_interrupted_bake_writes_nothing(gl):
+    obj, *_ = _scene("GOURAUD", two_sided=True)
+    other = _link(obj.copy())
+    other.data = obj.data.copy()
+    for i, material in enumerate(other.data.materials):  # an image needs its own material
+        other.data.materials[i] = material.copy()
+    other.data.uv_layers.new(name="UVMap")
+    obj.data.uv_layers.new(name="UVMap")
+    other.location.x += 3
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    before = _snapshot()
+
+    def interrupt(done: int, total: int, name: str) -> None:
+        if done == 1:  # after the first object's colours were computed
+            raise KeyboardInterrupt
+
+    for target in ("COLOR_ATTRIBUTE", "IMAGE"):
+        with pytest.raises(KeyboardInterrupt):
+            gl.addon.bake.bake(bpy.context.scene, target=target, image_size=16,
+                               progress=interrupt)
+        td.assert_same(before, _snapshot(), f"the file after an interrupted {target} bake")
