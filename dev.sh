@@ -8,6 +8,7 @@
 #   ./dev.sh venv [version]       only create/update .venv/bpy-<version>; print its path
 #   ./dev.sh bench-vertex [args]  numpy and Geometry Nodes per-vertex shading speed  (bpy 5.0.1)
 #   ./dev.sh bench [args]         tools/benchmark.py: nodes, render targets, memory (bpy 5.0.1)
+#   ./dev.sh bench-bake [args]    tools/benchmark_bake.py: corner and texture bake speed (bpy 5.0.1)
 #
 # Each bpy version gets its own virtual environment, .venv/bpy-<version>, created with
 # ${GL_PYTHON:-python3.11} and filled from tools/requirements-<version>.txt. It is reused as long
@@ -25,7 +26,7 @@ say() { printf '%s\n' "dev.sh: $*" >&2; }
 die() { say "ERROR: $*"; exit 1; }
 
 usage() {
-    sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    sed -n '2,15p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
 }
 
 # ensure_venv VERSION [EXTRA_REQUIREMENTS_FILE...]
@@ -85,7 +86,25 @@ supported_versions() {
 
 venv_python() { printf '%s' "$ROOT/.venv/bpy-$1/bin/python"; }
 
+# The Khronos glTF Validator (npm, pinned by tools/gltf_validator/package-lock.json) for the
+# bake's export tests; reinstalled when the lockfile changes.
+ensure_gltf_validator() {
+    local dir="tools/gltf_validator"
+    local stamp="$dir/node_modules/.gl-lock.sha256"
+    local want
+    want="$(sha256sum "$dir/package-lock.json" | cut -d' ' -f1)"
+    if [[ -f "$stamp" && "$(cat "$stamp")" == "$want" ]]; then
+        return 0
+    fi
+    command -v npm >/dev/null 2>&1 || die "npm not found (the glTF validator needs node 20 and npm)"
+    say "installing the glTF validator into $dir/node_modules …"
+    npm ci --prefix "$dir" --no-audit --no-fund --loglevel=error >&2 \
+        || die "npm ci failed in $dir"
+    printf '%s' "$want" >"$stamp"
+}
+
 cmd_test() {
+    ensure_gltf_validator
     local version rc line
     local -a summary=()
     local total_passed=0 total_failed=0 total_skipped=0 failed_versions=0
@@ -170,6 +189,11 @@ cmd_bench() {
     exec "$(venv_python "$DEFAULT_BPY")" tools/benchmark.py "$@"
 }
 
+cmd_bench_bake() {
+    ensure_venv "$DEFAULT_BPY"
+    exec "$(venv_python "$DEFAULT_BPY")" tools/benchmark_bake.py "$@"
+}
+
 cmd_venv() {
     local version="${1:-$DEFAULT_BPY}"
     ensure_venv "$version"
@@ -187,6 +211,7 @@ main() {
         venv) cmd_venv "$@" ;;
         bench-vertex) cmd_bench_vertex "$@" ;;
         bench) cmd_bench "$@" ;;
+        bench-bake) cmd_bench_bake "$@" ;;
         -h | --help | help) usage ;;
         "") usage; exit 2 ;;
         *) say "unknown command: $cmd"; usage >&2; exit 2 ;;
