@@ -1,13 +1,16 @@
-"""Reading exported .glb files back: the JSON chunk, accessors as numpy arrays (glTF 2.0
+"""Exporting with Blender's own glTF exporter in a fresh process, reading .glb files back: the JSON chunk, accessors as numpy arrays (glTF 2.0
 §5.1 "Accessors", normalized integers included), embedded images; and the Khronos glTF
 Validator run through node (tools/gltf_validator, installed by ./dev.sh test)."""
 
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import struct
 import subprocess
+import sys
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -75,3 +78,29 @@ def validate(path: Path) -> dict:
                           capture_output=True, text=True, timeout=120)
     assert done.returncode in (0, 1), done.stderr
     return json.loads(done.stdout)
+
+
+# bpy 4.2.23 crashes in its own exit after any glTF export (segfault at interpreter shutdown,
+# measured with a cube and default options), so the export runs in a process of its own that
+# leaves with os._exit once the file is written.
+_EXPORT = """
+import os, sys, bpy
+bpy.ops.wm.open_mainfile(filepath=sys.argv[1])
+result = bpy.ops.export_scene.gltf(filepath=sys.argv[2])
+sys.stdout.flush()
+os._exit(0 if result == {'FINISHED'} else 1)
+"""
+
+
+def export(path: Path) -> Glb:
+    """The current file exported to ``path`` with the exporter's default options."""
+    import bpy
+
+    with tempfile.TemporaryDirectory(prefix="gl-gltf-") as folder:
+        blend = Path(folder) / "scene.blend"
+        bpy.ops.wm.save_as_mainfile(filepath=str(blend), copy=True)
+        env = os.environ | {"BLENDER_USER_RESOURCES": folder}
+        done = subprocess.run([sys.executable, "-c", _EXPORT, str(blend), str(path)],
+                              capture_output=True, text=True, timeout=300, env=env)
+    assert done.returncode == 0 and path.is_file(), done.stdout + done.stderr
+    return Glb.read(path)

@@ -9,7 +9,7 @@ import bpy
 import gl_reference as ref
 import numpy as np
 import pytest
-from glb import Glb, validate
+from glb import Glb, export, validate
 from sample_scenes import SCENES
 from test_bake import _plane_reference, _plane_scene
 from test_shading_modes import _ref_light, _ref_material, _world
@@ -18,12 +18,11 @@ TOLERANCE = 1e-5
 
 
 def _export(path) -> Glb:
-    assert bpy.ops.export_scene.gltf(filepath=str(path)) == {"FINISHED"}
-    report = validate(path)
-    issues = report["issues"]
+    glb = export(path)
+    issues = validate(path)["issues"]
     errors = [m for m in issues["messages"] if m["severity"] == 0]
     assert issues["numErrors"] == 0, errors
-    return Glb.read(path)
+    return glb
 
 
 def _blender_from_y_up(v: np.ndarray) -> np.ndarray:
