@@ -5,6 +5,11 @@ clamping off), the baked texture's bytes equal the reference at the texel centre
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import bpy
 import gl_reference as ref
 import numpy as np
@@ -138,3 +143,31 @@ def test_baked_texture_exports_as_unlit_base_color_texture(gl, tmp_path):
     expected = np.clip(_plane_reference(obj, cam, lights, material, size, 32), 0.0, 1.0)
     # Blender writes the float image's values as the PNG's bytes: 8-bit rounding.
     assert np.abs(pixels - expected).max() <= 0.5 / 255 + TOLERANCE
+
+
+def _bake_main(*args: str, env_dir) -> subprocess.CompletedProcess:
+    env = os.environ | {"BLENDER_USER_RESOURCES": str(env_dir)}
+    return subprocess.run([sys.executable, "-m", "sample_scenes.bake_main", *args],
+                          capture_output=True, text=True, timeout=600, env=env,
+                          cwd=Path(__file__).resolve().parent.parent)
+
+
+def test_headless_pipeline_opens_applies_bakes_and_exports(gl, tmp_path):
+    _plane_scene()
+    bpy.ops.gl_lighting.revert()  # the pipeline applies the file itself
+    blend = tmp_path / "plane.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend), copy=True)
+    out = tmp_path / "plane.glb"
+    done = _bake_main("--blend", str(blend), "--target", "IMAGE", "--image-size", "16",
+                      "--gltf", str(out), env_dir=tmp_path)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "[1/1] Grid" in done.stdout
+    assert validate(out)["issues"]["numErrors"] == 0
+    material = Glb.read(out).gltf["materials"][0]
+    assert "baseColorTexture" in material["pbrMetallicRoughness"]
+
+    refused = _bake_main("--scene", "low_poly", "--target", "IMAGE", "--gltf",
+                         str(tmp_path / "refused.glb"), env_dir=tmp_path)
+    assert refused.returncode == 1
+    assert "'Floor' has no UV map" in refused.stderr and "'Sphere'" in refused.stderr
+    assert not (tmp_path / "refused.glb").exists()
