@@ -84,11 +84,16 @@ class _Lighting:
             chosen = slot == k
             if not chosen.any():
                 continue
+            every = bool(chosen.all())  # one material: no copies of the points
             features, values = scene_values.material(material, self.prune)
-            out[chosen] = numpy_shading.shade(
-                positions[chosen], normals[chosen], self.lights, features, values,
+            colors = numpy_shading.shade(
+                positions if every else positions[chosen],
+                normals if every else normals[chosen], self.lights, features, values,
                 self.features, global_ambient=self.global_ambient, eye=self.view.eye,
                 view_axis=self.view.axis)
+            if every:
+                return colors
+            out[chosen] = colors
         return out
 
 

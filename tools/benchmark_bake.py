@@ -1,0 +1,108 @@
+"""Bake speed on one core: colour attributes of a 1M-corner grid and a 1024² image of a
+UV-mapped grid, each under 8 lights (3 point, 3 spot, 2 sun; Blinn specular and attenuation),
+timing ``bake.bake`` itself (reading the evaluated mesh, the numpy evaluator, rasterising,
+padding and writing). Prints the numbers and writes them as JSON.
+
+    ./dev.sh bench-bake            (or: python tools/benchmark_bake.py --out out/bake.json)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from tools.benchmark_vertex import KINDS  # noqa: E402
+
+
+def _scene(gl, side: int, lights: int):
+    import bpy
+    import numpy as np
+
+    bpy.ops.wm.read_homefile(use_empty=True)
+    scene = bpy.context.scene
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=side, y_subdivisions=side, size=4)
+    grid = bpy.context.active_object
+    bpy.ops.object.shade_smooth()
+    material = bpy.data.materials.new("Grid")
+    if bpy.app.version < (5, 0, 0):
+        material.use_nodes = True
+    material.gl_lighting.specular = (1.0, 1.0, 1.0)
+    material.gl_lighting.shininess = 32.0
+    grid.data.materials.append(material)
+    camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    scene.collection.objects.link(camera)
+    scene.camera, camera.location = camera, (0.0, 0.0, 8.0)
+    rng = np.random.default_rng(0)
+    for i in range(lights):
+        kind = KINDS[i % len(KINDS)]
+        obj = bpy.data.objects.new(f"L{i}", bpy.data.lights.new(f"L{i}", kind))
+        scene.collection.objects.link(obj)
+        obj.location = (*rng.uniform(-2, 2, 2), 1.5)
+        obj.data.gl_lighting.quadratic_attenuation = 0.05
+        obj.data.gl_lighting.spot_exponent = 4.0 if kind == "SPOT" else 0.0
+    scene.gl_lighting.shading = "GOURAUD"
+    bpy.ops.gl_lighting.apply()
+    return scene, grid
+
+
+def _time(run, repeats: int) -> dict:
+    import bpy
+
+    run()  # warm-up: plans the graphs
+    times = []
+    for _ in range(repeats):
+        # The bake reads an evaluated scene: the live look's modifier re-evaluating after
+        # the previous run wrote the mesh is not the bake's time.
+        bpy.context.evaluated_depsgraph_get()
+        start = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - start)
+    return {"median_s": statistics.median(times), "min_s": min(times), "max_s": max(times),
+            "runs": repeats}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--corners", type=int, default=1_000_000)
+    parser.add_argument("--image-size", type=int, default=1024)
+    parser.add_argument("--lights", type=int, default=8)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--out", type=Path, default=Path("out/benchmark_bake.json"))
+    args = parser.parse_args()
+    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})  # one core
+    from sample_scenes.addon_loader import ensure_addon
+
+    gl = ensure_addon()
+    import bpy
+
+    bake = gl.addon.bake
+    side = round((args.corners / 4) ** 0.5)  # a side×side grid has 4·side² corners
+    scene, grid = _scene(gl, side, args.lights)
+    corners = len(grid.data.loops)
+    results = {"bpy": bpy.app.version_string, "lights": args.lights}
+    results["color_attribute"] = _time(lambda: bake.bake(scene), args.repeats) | {
+        "corners": corners}
+    scene, grid = _scene(gl, 64, args.lights)
+    size = args.image_size
+    results["image"] = _time(lambda: bake.bake(scene, target="IMAGE", image_size=size),
+                             args.repeats) | {"texels": size * size}
+    c, i = results["color_attribute"], results["image"]
+    print(f"bpy {results['bpy']}, 1 core, {args.lights} lights")
+    print(f"colour attribute  {corners:>9} corners: median {c['median_s']:.3f} s "
+          f"(min {c['min_s']:.3f}, max {c['max_s']:.3f}) → "
+          f"{corners * args.lights / c['median_s'] / 1e6:.1f} M corner·lights/s")
+    print(f"image             {size}×{size} texels: median {i['median_s']:.3f} s "
+          f"(min {i['min_s']:.3f}, max {i['max_s']:.3f})")
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(results, indent=2))
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
