@@ -272,47 +272,32 @@ def _texel_colors(lighting: _Lighting, obj: bpy.types.Object, mesh: bpy.types.Me
     return bake_math.pad(image.reshape(size, size, 3), covered.reshape(size, size))
 
 
-def _compute(scene: bpy.types.Scene, objects: list[bpy.types.Object], target: str,
-             color_space: str, image_size: int, report: BakeReport,
-             progress: Progress | None) -> list[_Result]:
-    settings = scene.gl_lighting
-    lighting = _Lighting.read(scene)
-    depsgraph = bpy.context.evaluated_depsgraph_get()
-    results, clamped = [], []
-    for done, obj in enumerate(objects):
-        if progress is not None:
-            progress(done, len(objects), obj.name)
-        evaluated = obj.evaluated_get(depsgraph)
-        mesh = evaluated.data
-        if target == "COLOR_ATTRIBUTE" and (len(mesh.loops), len(mesh.polygons)) != (
-                len(obj.data.loops), len(obj.data.polygons)):
-            report.skipped.append(
-                f"'{obj.name}': its modifiers change the topology ({len(obj.data.loops)} → "
-                f"{len(mesh.loops)} corners), so the colours have no place in its own mesh; "
-                "apply the modifiers or bake to an image")
-            continue
-        uv_map = obj.data.uv_layers.active.name if target == "IMAGE" else ""
-        if uv_map and uv_map not in mesh.uv_layers:
-            report.skipped.append(f"'{obj.name}': its modifiers remove the UV map '{uv_map}'")
-            continue
-        geometry = _Geometry.read(evaluated, mesh)
-        if target == "IMAGE":
-            sides = [_texel_colors(lighting, obj, mesh, geometry, uv_map, image_size)]
-        else:
-            sides = _corner_colors(lighting, obj, geometry, settings.shading,
-                                   lighting.features.two_sided)
-        finished = [_finish(colors, color_space, lighting.features.clamp) for colors in sides]
-        if any(changed for _, changed in finished):
-            clamped.append(obj.name)
-        results.append(_Result(obj, finished[0][0],
-                               finished[1][0] if len(finished) > 1 else None, uv_map))
-    if progress is not None:
-        progress(len(objects), len(objects), "")
-    if clamped:
-        report.warnings.append(
-            f"clamping is off: colours above 1 were clamped to 1 (glTF's range) on "
-            f"{', '.join(repr(n) for n in clamped)}")
-    return results
+def _compute(obj: bpy.types.Object, depsgraph, lighting: _Lighting, shading: str,
+             target: str, color_space: str, image_size: int, report: BakeReport
+             ) -> tuple[_Result | None, bool]:
+    """One object's colours ready to store, or None (skipped, with the reason in
+    ``report``); and whether clamping to 0..1 changed them."""
+    evaluated = obj.evaluated_get(depsgraph)
+    mesh = evaluated.data
+    if target == "COLOR_ATTRIBUTE" and (len(mesh.loops), len(mesh.polygons)) != (
+            len(obj.data.loops), len(obj.data.polygons)):
+        report.skipped.append(
+            f"'{obj.name}': its modifiers change the topology ({len(obj.data.loops)} → "
+            f"{len(mesh.loops)} corners), so the colours have no place in its own mesh; "
+            "apply the modifiers or bake to an image")
+        return None, False
+    uv_map = obj.data.uv_layers.active.name if target == "IMAGE" else ""
+    if uv_map and uv_map not in mesh.uv_layers:
+        report.skipped.append(f"'{obj.name}': its modifiers remove the UV map '{uv_map}'")
+        return None, False
+    geometry = _Geometry.read(evaluated, mesh)
+    if target == "IMAGE":
+        sides = [_texel_colors(lighting, obj, mesh, geometry, uv_map, image_size)]
+    else:
+        sides = _corner_colors(lighting, obj, geometry, shading, lighting.features.two_sided)
+    finished = [_finish(colors, color_space, lighting.features.clamp) for colors in sides]
+    return (_Result(obj, finished[0][0], finished[1][0] if len(finished) > 1 else None,
+                    uv_map), any(changed for _, changed in finished))
 
 
 def _write_attribute(mesh: bpy.types.Mesh, name: str, rgba: np.ndarray):
@@ -361,50 +346,105 @@ def _write_image(result: _Result) -> bpy.types.Image:
     return image
 
 
-def bake(scene: bpy.types.Scene, *, target: str = "COLOR_ATTRIBUTE", name: str = "GL Bake",
-         objects: list[bpy.types.Object] | None = None, color_space: str = "AS_IS",
-         image_size: int = 1024, progress: Progress | None = None) -> BakeReport:
-    """Bake the GL look of the scene's lit objects (``objects``: only those of them) at the
-    current frame. ``scene`` must be the context's scene (its depsgraph is evaluated)."""
-    problems = _check_options(target, name, color_space, image_size)
-    if problems:
-        raise BakeError("Cannot bake: " + "; ".join(problems))
-    if scene != bpy.context.scene:
-        raise BakeError(f"Cannot bake scene '{scene.name}': it is not the active scene")
-    if not scene.gl_lighting.is_applied:
-        raise BakeError("Nothing to bake: apply the GL look first")
-    try:
-        look.check_scene(scene)
-    except look.LookError as error:
-        raise BakeError(str(error)) from None
-    chosen = _candidates(scene, objects, target, name)
-    report = BakeReport()
-    results = _compute(scene, chosen, target, color_space, image_size, report, progress)
+class Bake:
+    """One bake: checked when made (BakeError, nothing changed), computed one object per
+    :meth:`step`, written by :meth:`write`. A bake dropped before :meth:`write` (Esc,
+    Ctrl-C, an error) has changed nothing."""
 
-    # Write: nothing below calls back, so it is not interrupted half-way.
-    baked = {r.obj.as_pointer() for r in results}
-    materials: dict[str, tuple[bpy.types.Material, _Result]] = {}
-    for result in results:
-        if target == "COLOR_ATTRIBUTE":
-            _write_attributes(result, name)
-        else:
-            result.image = _write_image(result)
-        report.objects.append(result.obj.name)
-        for slot in result.obj.material_slots:
-            if slot.material is not None and material_tree.is_applied(slot.material):
-                materials[slot.material.name_full] = (slot.material, result)
-    for material, result in materials.values():
-        if target == "COLOR_ATTRIBUTE":
-            bake_nodes.show_attribute(material, name,
-                                      name + BACK_SUFFIX if result.back is not None else None)
-        else:
-            bake_nodes.show_image(material, result.image, result.uv_map)
-    unbaked = sorted({o.name for o in look.applied_objects(scene)[1]
-                      if o.as_pointer() not in baked
-                      and any(s.material and s.material.name_full in materials
-                              for s in o.material_slots)})
-    if unbaked:
-        report.warnings.append(f"{', '.join(repr(n) for n in unbaked)} share a baked "
-                               "material but were not baked: they show it without the bake")
-    return report
+    def __init__(self, scene: bpy.types.Scene, *, target: str = "COLOR_ATTRIBUTE",
+                 name: str = "GL Bake", objects: list[bpy.types.Object] | None = None,
+                 color_space: str = "AS_IS", image_size: int = 1024) -> None:
+        problems = _check_options(target, name, color_space, image_size)
+        if problems:
+            raise BakeError("Cannot bake: " + "; ".join(problems))
+        if scene != bpy.context.scene:
+            raise BakeError(f"Cannot bake scene '{scene.name}': it is not the active scene")
+        if not scene.gl_lighting.is_applied:
+            raise BakeError("Nothing to bake: apply the GL look first")
+        try:
+            look.check_scene(scene)
+        except look.LookError as error:
+            raise BakeError(str(error)) from None
+        self.scene, self.target, self.name = scene, target, name
+        self.color_space, self.image_size = color_space, image_size
+        self.objects = _candidates(scene, objects, target, name)
+        self.lighting = _Lighting.read(scene)
+        self.depsgraph = bpy.context.evaluated_depsgraph_get()
+        self.report = BakeReport()
+        self.results: list[_Result] = []
+        self.clamped: list[str] = []
+        self.done = 0
 
+    @property
+    def total(self) -> int:
+        return len(self.objects)
+
+    @property
+    def next_name(self) -> str:
+        return self.objects[self.done].name if self.done < self.total else ""
+
+    def step(self) -> bool:
+        """Compute the next object; False once every object is computed."""
+        if self.done == self.total:
+            return False
+        obj = self.objects[self.done]
+        result, clamped = _compute(obj, self.depsgraph, self.lighting,
+                                   self.scene.gl_lighting.shading, self.target,
+                                   self.color_space, self.image_size, self.report)
+        if result is not None:
+            self.results.append(result)
+        if clamped:
+            self.clamped.append(obj.name)
+        self.done += 1
+        return self.done < self.total
+
+    def write(self) -> BakeReport:
+        """Store what :meth:`step` computed and show it in the materials."""
+        while self.step():
+            pass
+        report, name = self.report, self.name
+        if self.clamped:
+            report.warnings.append(
+                f"clamping is off: colours above 1 were clamped to 1 (glTF's range) on "
+                f"{', '.join(repr(n) for n in self.clamped)}")
+        baked = {r.obj.as_pointer() for r in self.results}
+        materials: dict[str, tuple[bpy.types.Material, _Result]] = {}
+        for result in self.results:
+            if self.target == "COLOR_ATTRIBUTE":
+                _write_attributes(result, name)
+            else:
+                result.image = _write_image(result)
+            report.objects.append(result.obj.name)
+            for slot in result.obj.material_slots:
+                if slot.material is not None and material_tree.is_applied(slot.material):
+                    materials[slot.material.name_full] = (slot.material, result)
+        for material, result in materials.values():
+            if self.target == "COLOR_ATTRIBUTE":
+                back = name + BACK_SUFFIX if result.back is not None else None
+                bake_nodes.show_attribute(material, name, back)
+            else:
+                bake_nodes.show_image(material, result.image, result.uv_map)
+        unbaked = sorted({o.name for o in look.applied_objects(self.scene)[1]
+                          if o.as_pointer() not in baked
+                          and any(s.material and s.material.name_full in materials
+                                  for s in o.material_slots)})
+        if unbaked:
+            report.warnings.append(f"{', '.join(repr(n) for n in unbaked)} share a baked "
+                                   "material but were not baked: they show it without the "
+                                   "bake")
+        return report
+
+
+def bake(scene: bpy.types.Scene, *, progress: Progress | None = None, **options
+         ) -> BakeReport:
+    """Bake the GL look of the scene's lit objects at the current frame (options: those of
+    :class:`Bake`). ``progress(done, total, next object)`` is called before each object and
+    once at the end; whatever it raises stops the bake with nothing written."""
+    job = Bake(scene, **options)
+    while True:
+        if progress is not None:
+            progress(job.done, job.total, job.next_name)
+        if job.done == job.total:
+            break
+        job.step()
+    return job.write()

@@ -48,12 +48,10 @@ def set_color_index(mesh: bpy.types.Mesh, active: str, render: str) -> None:
         mesh.color_attributes.render_color_index = names.index(render)
 
 
-def remove(objects: Iterable[bpy.types.Object], keep: bool) -> list[str]:
-    """Undo the bakes recorded on the meshes of ``objects``: their attributes and images removed (``keep``:
-    left as user data, images with a fake user so that saving keeps them), the colour
-    attributes that were active and rendered before made so again. Returns what was
-    removed or kept, by name."""
-    touched = []
+def remove(objects: Iterable[bpy.types.Object], keep: bool) -> None:
+    """Undo the bakes recorded on the meshes of ``objects``: their attributes and images
+    removed (``keep``: left as user data, images with a fake user so that saving keeps
+    them), the colour attributes that were active and rendered before made so again."""
     meshes = {o.data.as_pointer(): o.data for o in objects if o.type == "MESH"}
     for mesh in meshes.values():
         if RECORD not in mesh or mesh.library is not None:
@@ -63,7 +61,6 @@ def remove(objects: Iterable[bpy.types.Object], keep: bool) -> list[str]:
             attribute = mesh.attributes.get(name)
             if attribute is not None and not keep:
                 mesh.attributes.remove(attribute)
-            touched.append(name)
         for name in found["images"]:
             image = bpy.data.images.get(name)
             if image is None or not is_our_image(image):
@@ -73,7 +70,5 @@ def remove(objects: Iterable[bpy.types.Object], keep: bool) -> list[str]:
                 image.use_fake_user = True
             else:
                 bpy.data.images.remove(image)
-            touched.append(name)
         set_color_index(mesh, found["active_color"], found["render_color"])
         del mesh[RECORD]
-    return touched

@@ -1,6 +1,7 @@
-"""Exporting with Blender's own glTF exporter in a fresh process, reading .glb files back: the JSON chunk, accessors as numpy arrays (glTF 2.0
-§5.1 "Accessors", normalized integers included), embedded images; and the Khronos glTF
-Validator run through node (tools/gltf_validator, installed by ./dev.sh test)."""
+"""Exporting with Blender's own glTF exporter in a fresh process; reading .glb files back
+(the JSON chunk, accessors as numpy arrays per glTF 2.0 §5.1 "Accessors", normalized
+integers included, embedded images); the Khronos glTF Validator run through node
+(tools/gltf_validator, installed by ./dev.sh test)."""
 
 from __future__ import annotations
 

@@ -136,7 +136,7 @@ def _user_colors(obj) -> None:
 
 
 def test_revert_restores_everything_exactly_and_removes_the_bake(gl):
-    scene = td.basic_scene()
+    td.basic_scene()
     materials = td.interesting_materials(td.COMMON)
     objects = []
     for i, material in enumerate(materials.values()):
@@ -371,3 +371,8 @@ def test_an_interrupted_bake_writes_nothing(gl):
             gl.addon.bake.bake(bpy.context.scene, target=target, image_size=16,
                                progress=interrupt)
         td.assert_same(before, _snapshot(), f"the file after an interrupted {target} bake")
+    # Esc in the modal operator drops the job between two objects, before any write.
+    job = gl.addon.bake.Bake(bpy.context.scene)
+    assert job.total == 2 and job.step()
+    del job
+    td.assert_same(before, _snapshot(), "the file after a cancelled bake")

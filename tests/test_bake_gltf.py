@@ -15,9 +15,10 @@ import gl_reference as ref
 import numpy as np
 import pytest
 from glb import Glb, export, validate
-from sample_scenes import SCENES
 from test_bake import _plane_reference, _plane_scene
 from test_shading_modes import _ref_light, _ref_material, _world
+
+from sample_scenes import SCENES
 
 TOLERANCE = 1e-5
 

@@ -16,15 +16,16 @@ from node_groups import bake_math  # noqa: E402
 def _inside_brute_force(uv: np.ndarray, width: int, height: int) -> np.ndarray:
     """(H·W,) bool: texel centres inside any triangle, by the sign of three edge functions
     (inclusive), one texel and one triangle at a time."""
+    def edge(s, t, p):
+        return (t[0] - s[0]) * (p[1] - s[1]) - (t[1] - s[1]) * (p[0] - s[0])
+
     inside = np.zeros(width * height, dtype=bool)
     for j in range(height):
         for i in range(width):
             p = np.array([(i + 0.5) / width, (j + 0.5) / height])
             for a, b, c in uv:
-                def edge(s, t):
-                    return (t[0] - s[0]) * (p[1] - s[1]) - (t[1] - s[1]) * (p[0] - s[0])
-                signs = np.array([edge(a, b), edge(b, c), edge(c, a)])
-                area = edge(a, b) + edge(b, c) + edge(c, a)
+                signs = np.array([edge(a, b, p), edge(b, c, p), edge(c, a, p)])
+                area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
                 if abs(area) > 1e-12 and (np.all(signs >= -1e-12) or np.all(signs <= 1e-12)):
                     inside[j * width + i] = True
     return inside
