@@ -99,49 +99,51 @@ class _Lighting:
 
 @dataclass
 class _Geometry:
-    """An evaluated mesh in world space, per corner."""
+    """An evaluated mesh in world space, per corner (float32, as the renderer and the
+    Geometry Nodes transform it)."""
 
     positions: np.ndarray  # (C, 3) the corner's vertex
     normals: np.ndarray  # (C, 3) the corner's normal (split and custom normals included)
     face_start: np.ndarray  # (F,)
     face_size: np.ndarray  # (F,)
-    face_normals: np.ndarray  # (F, 3)
     face_slot: np.ndarray  # (F,)
+    mesh: bpy.types.Mesh
+    normal_matrix: np.ndarray  # row vectors: n · M⁻¹ = (M⁻ᵀ n)ᵀ
 
     @classmethod
     def read(cls, obj: bpy.types.Object, mesh: bpy.types.Mesh) -> _Geometry:
-        def get(collection, name: str, count: int, width: int, dtype) -> np.ndarray:
-            values = np.empty(count * width, dtype=dtype)
-            collection.foreach_get(name, values)
-            return values.reshape(count, width) if width > 1 else values
-
-        vertices = get(mesh.vertices, "co", len(mesh.vertices), 3, np.float32)
-        corner_vertex = get(mesh.loops, "vertex_index", len(mesh.loops), 1, np.int32)
-        faces = len(mesh.polygons)
-        matrix = np.array(obj.matrix_world, dtype=np.float64)
+        matrix = np.array(obj.matrix_world, dtype=np.float32)
         linear = matrix[:3, :3]
         try:
-            normal_matrix = np.linalg.inv(linear)  # row vectors: n · M⁻¹ = (M⁻ᵀ n)ᵀ
+            normal_matrix = np.linalg.inv(linear.astype(np.float64)).astype(np.float32)
         except np.linalg.LinAlgError:  # scale 0: no normal, unlit (GL_NORMALIZE of 0)
-            normal_matrix = np.zeros((3, 3))
+            normal_matrix = np.zeros((3, 3), dtype=np.float32)
+        vertices = _get(mesh.vertices, "co", 3, np.float32) @ linear.T + matrix[:3, 3]
         return cls(
-            positions=vertices[corner_vertex] @ linear.T + matrix[:3, 3],
-            normals=get(mesh.corner_normals, "vector", len(mesh.loops), 3, np.float32)
-            @ normal_matrix,
-            face_start=get(mesh.polygons, "loop_start", faces, 1, np.int32),
-            face_size=get(mesh.polygons, "loop_total", faces, 1, np.int32),
-            face_normals=get(mesh.polygon_normals, "vector", faces, 3, np.float32)
-            @ normal_matrix,
-            face_slot=get(mesh.polygons, "material_index", faces, 1, np.int32),
-        )
+            positions=vertices[_get(mesh.loops, "vertex_index", 1, np.int32)],
+            normals=_get(mesh.corner_normals, "vector", 3, np.float32) @ normal_matrix,
+            face_start=_get(mesh.polygons, "loop_start", 1, np.int32),
+            face_size=_get(mesh.polygons, "loop_total", 1, np.int32),
+            face_slot=_get(mesh.polygons, "material_index", 1, np.int32),
+            mesh=mesh, normal_matrix=normal_matrix)
 
     def corner_slot(self) -> np.ndarray:
         return np.repeat(self.face_slot, self.face_size)
 
     def face_centres(self) -> np.ndarray:
         sums = np.add.reduceat(self.positions, self.face_start, axis=0) if len(
-            self.face_start) else np.zeros((0, 3))
+            self.face_start) else np.zeros((0, 3), dtype=np.float32)
         return sums / self.face_size[:, None]
+
+    def face_normals(self) -> np.ndarray:
+        return _get(self.mesh.polygon_normals, "vector", 3, np.float32) @ self.normal_matrix
+
+
+def _get(collection, name: str, width: int, dtype) -> np.ndarray:
+    """A property of every item of a collection, as a (count, width) array."""
+    values = np.empty(len(collection) * width, dtype=dtype)
+    collection.foreach_get(name, values)
+    return values.reshape(-1, width) if width > 1 else values
 
 
 @dataclass
@@ -244,7 +246,7 @@ def _corner_colors(lighting: _Lighting, obj: bpy.types.Object, geometry: _Geomet
     if shading == "FLAT":
         centres = geometry.face_centres()
         return [np.repeat(lighting.shade(obj, geometry.face_slot, centres,
-                                         sign * geometry.face_normals),
+                                         sign * geometry.face_normals()),
                           geometry.face_size, axis=0) for sign in sides]
     slot = geometry.corner_slot()
     return [lighting.shade(obj, slot, geometry.positions, sign * geometry.normals)
@@ -253,16 +255,11 @@ def _corner_colors(lighting: _Lighting, obj: bpy.types.Object, geometry: _Geomet
 
 def _texel_colors(lighting: _Lighting, obj: bpy.types.Object, mesh: bpy.types.Mesh,
                   geometry: _Geometry, uv_map: str, size: int) -> np.ndarray:
-    layer = mesh.uv_layers[uv_map]
-    uv = np.empty(len(mesh.loops) * 2, dtype=np.float32)
-    layer.uv.foreach_get("vector", uv)
+    uv = _get(mesh.uv_layers[uv_map].uv, "vector", 2, np.float32)
     mesh.calc_loop_triangles()
-    triangles = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int32)
-    mesh.loop_triangles.foreach_get("loops", triangles)
-    triangles = triangles.reshape(-1, 3)
-    slots = np.empty(len(mesh.loop_triangles), dtype=np.int32)
-    mesh.loop_triangles.foreach_get("material_index", slots)
-    texels = bake_math.rasterize(uv.reshape(-1, 2)[triangles], size, size)
+    triangles = _get(mesh.loop_triangles, "loops", 3, np.int32)
+    slots = _get(mesh.loop_triangles, "material_index", 1, np.int32)
+    texels = bake_math.rasterize(uv[triangles], size, size)
     positions = bake_math.interpolate(geometry.positions, triangles, texels)
     normals = bake_math.interpolate(geometry.normals, triangles, texels)
     image = np.zeros((size * size, 3), dtype=np.float64)

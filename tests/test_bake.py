@@ -25,6 +25,7 @@ from test_shading_modes import (
     _scene,
     _world,
 )
+from test_ui import build_scene, context_for, draw, panel
 
 TOLERANCE = 1e-5
 
@@ -376,3 +377,39 @@ def test_an_interrupted_bake_writes_nothing(gl):
     assert job.total == 2 and job.step()
     del job
     td.assert_same(before, _snapshot(), "the file after a cancelled bake")
+
+
+def test_scene_panel_has_a_bake_box(gl):
+    scene_data = build_scene()
+    record = draw(panel("SCENE_PT_gl_lighting"), context_for(scene_data.scene, None))
+    targets = {c.properties.values.get("target") for c in record.operators
+               if c.idname == "gl_lighting.bake"}
+    assert targets == {"COLOR_ATTRIBUTE", "IMAGE"}
+    assert any(c.idname == "gl_lighting.revert" and c.properties.values.get("keep_baked")
+               for c in record.operators)
+
+
+def test_an_update_of_the_look_keeps_the_bake_on_show(gl):
+    obj, *_ = _scene("GOURAUD", two_sided=True)
+    assert bpy.ops.gl_lighting.bake() == {"FINISHED"}
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}  # updates in place (a light moved)
+    for material in (s.material for s in obj.material_slots):
+        nodes = material.node_tree.nodes
+        assert nodes["GL Bake Output"].is_active_output
+        assert not nodes["GL Lighting Output"].is_active_output
+        assert nodes["GL Bake Output (Cycles)"].target == "CYCLES"
+        assert nodes["GL Bake Output (EEVEE)"].target == "EEVEE"
+
+
+def test_selected_only_bakes_the_selection_and_names_unbaked_users(gl):
+    obj, *_ = _scene("GOURAUD")
+    other = _link(obj.copy())
+    other.data = obj.data.copy()
+    other.location.x += 3
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    for o in bpy.context.scene.objects:
+        o.select_set(o == other)
+    report = gl.addon.bake.bake(bpy.context.scene, objects=list(bpy.context.selected_objects))
+    assert report.objects == [other.name]
+    assert "GL Bake" in other.data.attributes and "GL Bake" not in obj.data.attributes
+    assert any(repr(obj.name) in w and "not baked" in w for w in report.warnings)
