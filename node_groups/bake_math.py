@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 # A texel centre on a triangle's edge belongs to it (both triangles of a shared edge may
-# claim it; the first one keeps it): a tolerance in barycentric units.
+# claim it; one keeps it): a tolerance in barycentric units.
 EDGE_EPS = 1e-9
 # Triangles whose UV area is below this (in texels²) cover no texel centre of their own.
 MIN_AREA = 1e-12
@@ -27,11 +27,12 @@ class Texels:
 
     index: np.ndarray
     triangle: np.ndarray
-    weights: np.ndarray
+    weights: np.ndarray  # float64
 
 
 def rasterize(uv: np.ndarray, width: int, height: int, chunk: int = 1 << 21) -> Texels:
-    """The texel centres inside the UV triangles ``uv`` (T, 3, 2), each texel once.
+    """The texel centres inside the UV triangles ``uv`` (T, 3, 2), each texel once, in no
+    particular order.
     ``chunk`` bounds the candidate texels examined at a time (memory)."""
     uv = np.asarray(uv, dtype=np.float64).reshape(-1, 3, 2)
     # In texel units the centre of texel i sits at coordinate i.
@@ -74,9 +75,12 @@ def rasterize(uv: np.ndarray, width: int, height: int, chunk: int = 1 << 21) -> 
     if not found_index:
         return Texels(np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 3)))
     index = np.concatenate(found_index)
-    index, first = np.unique(index, return_index=True)
-    return Texels(index, np.concatenate(found_triangle)[first],
-                  np.concatenate(found_weights)[first])
+    # A texel claimed twice (a shared edge) keeps one claim: the last write wins, no sort.
+    owner = np.empty(width * height, dtype=np.int64)
+    owner[index] = np.arange(len(index))
+    kept = np.flatnonzero(owner[index] == np.arange(len(index)))
+    return Texels(index[kept], np.concatenate(found_triangle)[kept],
+                  np.concatenate(found_weights)[kept])
 
 
 _NEIGHBOURS = [(dy, dx) for dy in (-1, 0, 1) for dx in (-1, 0, 1) if dy or dx]
@@ -155,7 +159,11 @@ def interpolate(values: np.ndarray, corners: np.ndarray, texels: Texels) -> np.n
     """Per-corner ``values`` (C, k) at the texel centres: Σ w_i · values[corner_i] over the
     covering triangle's corners (``corners``: (T, 3) corner indices)."""
     picked = corners[texels.triangle]
-    return np.einsum("kc,kcj->kj", texels.weights, values[picked])
+    weights = texels.weights.astype(values.dtype)
+    out = weights[:, :1] * values[picked[:, 0]]
+    for k in (1, 2):
+        out += weights[:, k:k + 1] * values[picked[:, k]]
+    return out
 
 
 def srgb_decode(encoded: np.ndarray) -> np.ndarray:

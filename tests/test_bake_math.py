@@ -62,7 +62,7 @@ def test_rasterize_finds_exactly_the_texel_centres_inside(triangles, width, heig
 def test_two_triangles_of_a_square_cover_every_texel_once():
     uv = np.array([[(0, 0), (1, 0), (1, 1)], [(0, 0), (1, 1), (0, 1)]], dtype=np.float64)
     texels = bake_math.rasterize(uv, 16, 8, chunk=50)  # chunks smaller than a triangle
-    assert np.array_equal(texels.index, np.arange(16 * 8))
+    assert np.array_equal(np.sort(texels.index), np.arange(16 * 8))
 
 
 def test_interpolate_weights_corner_values():
