@@ -7,7 +7,7 @@ callback that raises, Ctrl-C) leaves no half-written attribute or image.
 
 COLOR_ATTRIBUTE: Gouraud and Phong scenes are lit at each corner's vertex with the corner's
 normal (as GL lights a vertex); Flat gives each corner its face's colour, lit at the mean of
-the face's corners with the face normal (what the per-face group stores, vertex_model.py).
+the face's corners with the face normal (what the per-face group stores, geometry_model.py).
 The attribute goes into the object's own mesh, so the evaluated mesh must have the same
 corners: an object whose modifiers change the topology is skipped with a warning.
 IMAGE: the per-pixel (Phong) look at each texel centre of the active UV map.
@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import bpy
 import numpy as np
 
-from ..node_groups import bake_math, model, numpy_shading
+from ..node_groups.equation import bake_math, model, numpy_shading
 from . import bake_nodes, baked_data, look, material_tree, scene_reader, scene_values
 
 TARGETS = ("COLOR_ATTRIBUTE", "IMAGE")

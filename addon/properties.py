@@ -12,18 +12,16 @@ from __future__ import annotations
 
 import bpy
 
-from ..node_groups.parameters import (
+from ..node_groups.equation.parameters import (
     LIGHT_PARAMETERS,
     MATERIAL_PARAMETERS,
     SCENE_PARAMETERS,
     Parameter,
 )
-from . import storage
+from . import material_tree, storage, sync
 
 
 def _changed(id_: bpy.types.ID) -> None:
-    from . import sync  # sync imports the builders, which import these properties
-
     sync.values_changed(id_)
 
 
@@ -56,8 +54,6 @@ def _with_proxies(name: str, parameters: tuple[Parameter, ...], extra: dict) -> 
 
 
 def _node_count(self) -> int:
-    from . import material_tree
-
     return material_tree.node_count(self.id_data)
 
 

@@ -10,10 +10,15 @@ from dataclasses import dataclass
 import bpy
 import numpy as np
 
-from ..node_groups.model import MaterialFeatures
-from ..node_groups.numpy_shading import Light
-from ..node_groups.parameters import LIGHT_PARAMETERS, MATERIAL_PARAMETERS, SCENE_PARAMETERS
-from ..node_groups.sources import LightSource, physical_scale
+from ..node_groups.equation.model import MaterialFeatures
+from ..node_groups.equation.numpy_shading import Light
+from ..node_groups.equation.parameters import (
+    LIGHT_PARAMETERS,
+    MATERIAL_PARAMETERS,
+    SCENE_PARAMETERS,
+)
+from ..node_groups.equation.physical import gl_color_from_physical
+from ..node_groups.sources import LightSource
 from . import material_tree, scene_reader, storage
 
 
@@ -35,9 +40,8 @@ def light(source: LightSource) -> Light:
             values[name] = math.cos(data.spot_size * 0.5)
         elif source.mode == "PHYSICAL":
             if name in ("ambient", "diffuse", "specular"):
-                exposure = 2.0 ** getattr(data, "exposure", 0.0)
-                values[name] = (np.array(data.color, dtype=np.float64) * data.energy
-                                * exposure / physical_scale(data.type))
+                values[name] = gl_color_from_physical(data.type, tuple(data.color), data.energy,
+                                                      getattr(data, "exposure", 0.0))
             else:  # (0, 0, 1): the inverse-square law
                 values[name] = 1.0
         else:

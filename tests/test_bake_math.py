@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from load_model import node_groups
 
 node_groups()
-from node_groups import bake_math  # noqa: E402
+from node_groups.equation import bake_math  # noqa: E402
 
 
 def _inside_brute_force(uv: np.ndarray, width: int, height: int) -> np.ndarray:
