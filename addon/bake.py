@@ -1,16 +1,12 @@
 """Bake the GL look into the scene's own data: colour attributes (per face corner) or images
-(per texel of the active UV map), computed by the numpy evaluator from the evaluated meshes,
+(per texel of the active UV map), computed from the evaluated meshes (``bake_compute``),
 shown unlit by the materials (``bake_nodes``), undone by Revert (``baked_data``).
 
-Everything is computed first and written at the end, so an interrupted bake (a progress
-callback that raises, Ctrl-C) leaves no half-written attribute or image.
-
-COLOR_ATTRIBUTE: Gouraud and Phong scenes are lit at each corner's vertex with the corner's
-normal (as GL lights a vertex); Flat gives each corner its face's colour, lit at the mean of
-the face's corners with the face normal (what the per-face group stores, geometry_model.py).
-The attribute goes into the object's own mesh, so the evaluated mesh must have the same
-corners: an object whose modifiers change the topology is skipped with a warning.
-IMAGE: the per-pixel (Phong) look at each texel centre of the active UV map.
+Everything is checked first (one report naming every problem, nothing changed), computed
+next and written at the end, so an interrupted bake (Esc, a progress callback that raises,
+Ctrl-C) leaves no half-written attribute or image. A colour attribute goes into the
+object's own mesh, so the evaluated mesh must have the same corners: an object whose
+modifiers change the topology is skipped with a warning.
 """
 
 from __future__ import annotations
@@ -21,8 +17,7 @@ from dataclasses import dataclass, field
 import bpy
 import numpy as np
 
-from ..node_groups.equation import bake_math, model, numpy_shading
-from . import bake_nodes, baked_data, look, material_tree, scene_reader, scene_values
+from . import bake_compute, bake_nodes, baked_data, look, material_tree
 
 TARGETS = ("COLOR_ATTRIBUTE", "IMAGE")
 COLOR_SPACES = ("AS_IS", "DISPLAY")
@@ -55,104 +50,6 @@ class BakeReport:
 
 def image_name(obj: bpy.types.Object) -> str:
     return IMAGE_PREFIX + obj.name
-
-
-@dataclass
-class _Lighting:
-    """The scene's lights and view at this frame, as the numpy evaluator takes them."""
-
-    features: model.SceneFeatures
-    lights: list[numpy_shading.Light]
-    view: scene_values.View
-    global_ambient: np.ndarray
-    prune: bool
-
-    @classmethod
-    def read(cls, scene: bpy.types.Scene) -> _Lighting:
-        reading = scene_reader.read_scene(scene)
-        return cls(reading.features, [scene_values.light(s) for s in reading.sources],
-                   scene_values.view(scene), scene_values.global_ambient(scene),
-                   scene.gl_lighting.prune)
-
-    def shade(self, obj: bpy.types.Object, slot: np.ndarray, positions: np.ndarray,
-              normals: np.ndarray) -> np.ndarray:
-        """Colours (N, 3) of points lit with their slot's material (``slot``: (N,))."""
-        out = np.zeros(positions.shape, dtype=np.float32)
-        materials = [s.material for s in obj.material_slots] or [None]
-        slot = np.clip(slot, 0, len(materials) - 1)
-        for k, material in enumerate(materials):
-            chosen = slot == k
-            if not chosen.any():
-                continue
-            every = bool(chosen.all())  # one material: no copies of the points
-            features, values = scene_values.material(material, self.prune)
-            colors = numpy_shading.shade(
-                positions if every else positions[chosen],
-                normals if every else normals[chosen], self.lights, features, values,
-                self.features, global_ambient=self.global_ambient, eye=self.view.eye,
-                view_axis=self.view.axis)
-            if every:
-                return colors
-            out[chosen] = colors
-        return out
-
-
-@dataclass
-class _Geometry:
-    """An evaluated mesh in world space, per corner (float32, as the renderer and the
-    Geometry Nodes transform it)."""
-
-    positions: np.ndarray  # (C, 3) the corner's vertex
-    normals: np.ndarray  # (C, 3) the corner's normal (split and custom normals included)
-    face_start: np.ndarray  # (F,)
-    face_size: np.ndarray  # (F,)
-    face_slot: np.ndarray  # (F,)
-    mesh: bpy.types.Mesh
-    normal_matrix: np.ndarray  # row vectors: n · M⁻¹ = (M⁻ᵀ n)ᵀ
-
-    @classmethod
-    def read(cls, obj: bpy.types.Object, mesh: bpy.types.Mesh) -> _Geometry:
-        matrix = np.array(obj.matrix_world, dtype=np.float32)
-        linear = matrix[:3, :3]
-        try:
-            normal_matrix = np.linalg.inv(linear.astype(np.float64)).astype(np.float32)
-        except np.linalg.LinAlgError:  # scale 0: no normal, unlit (GL_NORMALIZE of 0)
-            normal_matrix = np.zeros((3, 3), dtype=np.float32)
-        vertices = _get(mesh.vertices, "co", 3, np.float32) @ linear.T + matrix[:3, 3]
-        return cls(
-            positions=vertices[_get(mesh.loops, "vertex_index", 1, np.int32)],
-            normals=_get(mesh.corner_normals, "vector", 3, np.float32) @ normal_matrix,
-            face_start=_get(mesh.polygons, "loop_start", 1, np.int32),
-            face_size=_get(mesh.polygons, "loop_total", 1, np.int32),
-            face_slot=_get(mesh.polygons, "material_index", 1, np.int32),
-            mesh=mesh, normal_matrix=normal_matrix)
-
-    def corner_slot(self) -> np.ndarray:
-        return np.repeat(self.face_slot, self.face_size)
-
-    def face_centres(self) -> np.ndarray:
-        sums = np.add.reduceat(self.positions, self.face_start, axis=0) if len(
-            self.face_start) else np.zeros((0, 3), dtype=np.float32)
-        return sums / self.face_size[:, None]
-
-    def face_normals(self) -> np.ndarray:
-        return _get(self.mesh.polygon_normals, "vector", 3, np.float32) @ self.normal_matrix
-
-
-def _get(collection, name: str, width: int, dtype) -> np.ndarray:
-    """A property of every item of a collection, as a (count, width) array."""
-    values = np.empty(len(collection) * width, dtype=dtype)
-    collection.foreach_get(name, values)
-    return values.reshape(-1, width) if width > 1 else values
-
-
-@dataclass
-class _Result:
-    obj: bpy.types.Object
-    front: np.ndarray  # RGBA: (C, 4) corners or (H, W, 4) texels
-    back: np.ndarray | None = None
-    uv_map: str = ""
-    image: bpy.types.Image | None = None
 
 
 def _check_options(target: str, name: str, color_space: str, image_size: int) -> list[str]:
@@ -229,74 +126,6 @@ def _shared_materials(objects: list[bpy.types.Object]) -> list[str]:
             "own material" for m, names in users.items() if len(names) > 1]
 
 
-def _finish(colors: np.ndarray, color_space: str, clamp: bool) -> tuple[np.ndarray, bool]:
-    """RGBA for storing: clamped to glTF's 0..1 (True if that changed a value; with GL's
-    clamp on, nothing is out of range), sRGB-decoded for DISPLAY."""
-    clamped = np.clip(colors, 0.0, 1.0)
-    changed = not clamp and bool(np.any(clamped != colors))
-    if color_space == "DISPLAY":
-        clamped = bake_math.srgb_decode(clamped)
-    alpha = np.ones((*clamped.shape[:-1], 1), dtype=np.float32)
-    return np.concatenate([clamped.astype(np.float32), alpha], axis=-1), changed
-
-
-def _corner_colors(lighting: _Lighting, obj: bpy.types.Object, geometry: _Geometry,
-                   shading: str, two_sided: bool) -> list[np.ndarray]:
-    sides = [1.0, -1.0] if two_sided else [1.0]  # back: lit with the reversed normal
-    if shading == "FLAT":
-        centres = geometry.face_centres()
-        return [np.repeat(lighting.shade(obj, geometry.face_slot, centres,
-                                         sign * geometry.face_normals()),
-                          geometry.face_size, axis=0) for sign in sides]
-    slot = geometry.corner_slot()
-    return [lighting.shade(obj, slot, geometry.positions, sign * geometry.normals)
-            for sign in sides]
-
-
-def _texel_colors(lighting: _Lighting, obj: bpy.types.Object, mesh: bpy.types.Mesh,
-                  geometry: _Geometry, uv_map: str, size: int) -> np.ndarray:
-    uv = _get(mesh.uv_layers[uv_map].uv, "vector", 2, np.float32)
-    mesh.calc_loop_triangles()
-    triangles = _get(mesh.loop_triangles, "loops", 3, np.int32)
-    slots = _get(mesh.loop_triangles, "material_index", 1, np.int32)
-    texels = bake_math.rasterize(uv[triangles], size, size)
-    positions = bake_math.interpolate(geometry.positions, triangles, texels)
-    normals = bake_math.interpolate(geometry.normals, triangles, texels)
-    image = np.zeros((size * size, 3), dtype=np.float64)
-    image[texels.index] = lighting.shade(obj, slots[texels.triangle], positions, normals)
-    covered = np.zeros(size * size, dtype=bool)
-    covered[texels.index] = True
-    return bake_math.pad(image.reshape(size, size, 3), covered.reshape(size, size))
-
-
-def _compute(obj: bpy.types.Object, depsgraph, lighting: _Lighting, shading: str,
-             target: str, color_space: str, image_size: int, report: BakeReport
-             ) -> tuple[_Result | None, bool]:
-    """One object's colours ready to store, or None (skipped, with the reason in
-    ``report``); and whether clamping to 0..1 changed them."""
-    evaluated = obj.evaluated_get(depsgraph)
-    mesh = evaluated.data
-    if target == "COLOR_ATTRIBUTE" and (len(mesh.loops), len(mesh.polygons)) != (
-            len(obj.data.loops), len(obj.data.polygons)):
-        report.skipped.append(
-            f"'{obj.name}': its modifiers change the topology ({len(obj.data.loops)} → "
-            f"{len(mesh.loops)} corners), so the colours have no place in its own mesh; "
-            "apply the modifiers or bake to an image")
-        return None, False
-    uv_map = obj.data.uv_layers.active.name if target == "IMAGE" else ""
-    if uv_map and uv_map not in mesh.uv_layers:
-        report.skipped.append(f"'{obj.name}': its modifiers remove the UV map '{uv_map}'")
-        return None, False
-    geometry = _Geometry.read(evaluated, mesh)
-    if target == "IMAGE":
-        sides = [_texel_colors(lighting, obj, mesh, geometry, uv_map, image_size)]
-    else:
-        sides = _corner_colors(lighting, obj, geometry, shading, lighting.features.two_sided)
-    finished = [_finish(colors, color_space, lighting.features.clamp) for colors in sides]
-    return (_Result(obj, finished[0][0], finished[1][0] if len(finished) > 1 else None,
-                    uv_map), any(changed for _, changed in finished))
-
-
 def _write_attribute(mesh: bpy.types.Mesh, name: str, rgba: np.ndarray):
     attribute = mesh.attributes.get(name)
     if attribute is not None and (attribute.data_type, attribute.domain) != (
@@ -309,7 +138,7 @@ def _write_attribute(mesh: bpy.types.Mesh, name: str, rgba: np.ndarray):
     return attribute
 
 
-def _write_attributes(result: _Result, name: str) -> None:
+def _write_attributes(result: bake_compute.Result, name: str) -> None:
     mesh = result.obj.data
     found = baked_data.record(mesh)
     back = name + BACK_SUFFIX
@@ -324,7 +153,7 @@ def _write_attributes(result: _Result, name: str) -> None:
     baked_data.set_color_index(mesh, name, name)
 
 
-def _write_image(result: _Result) -> bpy.types.Image:
+def _write_image(result: bake_compute.Result) -> bpy.types.Image:
     name = image_name(result.obj)
     height, width = result.front.shape[:2]
     image = bpy.data.images.get(name)
@@ -365,10 +194,10 @@ class Bake:
         self.scene, self.target, self.name = scene, target, name
         self.color_space, self.image_size = color_space, image_size
         self.objects = _candidates(scene, objects, target, name)
-        self.lighting = _Lighting.read(scene)
+        self.lighting = bake_compute.Lighting.read(scene)
         self.depsgraph = bpy.context.evaluated_depsgraph_get()
         self.report = BakeReport()
-        self.results: list[_Result] = []
+        self.results: list[bake_compute.Result] = []
         self.clamped: list[str] = []
         self.done = 0
 
@@ -385,9 +214,9 @@ class Bake:
         if self.done == self.total:
             return False
         obj = self.objects[self.done]
-        result, clamped = _compute(obj, self.depsgraph, self.lighting,
+        result, clamped = bake_compute.compute(obj, self.depsgraph, self.lighting,
                                    self.scene.gl_lighting.shading, self.target,
-                                   self.color_space, self.image_size, self.report)
+                                   self.color_space, self.image_size, self.report.skipped)
         if result is not None:
             self.results.append(result)
         if clamped:
@@ -405,7 +234,7 @@ class Bake:
                 f"clamping is off: colours above 1 were clamped to 1 (glTF's range) on "
                 f"{', '.join(repr(n) for n in self.clamped)}")
         baked = {r.obj.as_pointer() for r in self.results}
-        materials: dict[str, tuple[bpy.types.Material, _Result]] = {}
+        materials: dict[str, tuple[bpy.types.Material, bake_compute.Result]] = {}
         for result in self.results:
             if self.target == "COLOR_ATTRIBUTE":
                 _write_attributes(result, name)

@@ -9,7 +9,7 @@ import sys
 
 import bpy
 
-from . import bake
+from . import bake, checks
 from .reporting import send_notes
 
 
@@ -62,6 +62,10 @@ class GL_LIGHTING_OT_bake(bpy.types.Operator):
 
     _job: bake.Bake | None = None
     _timer = None
+
+    @classmethod
+    def poll(cls, context: bpy.types.Context) -> bool:
+        return checks.look_applied(cls, context, "apply it, then bake")
 
     def _options(self, context: bpy.types.Context) -> dict:
         return dict(target=self.target, name=self.name, color_space=self.color_space,

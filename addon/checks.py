@@ -8,10 +8,11 @@ from __future__ import annotations
 import bpy
 
 
-def look_applied(operator: type[bpy.types.Operator], context: bpy.types.Context) -> bool:
+def look_applied(operator: type[bpy.types.Operator], context: bpy.types.Context,
+                 consequence: str = "nothing to revert") -> bool:
     scene = context.scene
     if scene is None or not scene.gl_lighting.is_applied:
-        operator.poll_message_set("The GL look is not applied in this scene: nothing to revert")
+        operator.poll_message_set(f"The GL look is not applied in this scene: {consequence}")
         return False
     return True
 

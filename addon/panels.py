@@ -55,10 +55,9 @@ def draw_apply_revert(layout: bpy.types.UILayout, scene: bpy.types.Scene) -> Non
     row.operator("gl_lighting.revert", text="Revert", icon="LOOP_BACK")
 
 
-def draw_bake(layout: bpy.types.UILayout, scene: bpy.types.Scene) -> None:
+def draw_bake(layout: bpy.types.UILayout) -> None:
     box = layout.box()
     box.label(text="Bake", icon="RENDER_STILL")
-    box.enabled = scene.gl_lighting.is_applied
     row = box.row(align=True)
     row.operator("gl_lighting.bake", text="Vertex Colors").target = "COLOR_ATTRIBUTE"
     row.operator("gl_lighting.bake", text="Images").target = "IMAGE"
@@ -122,7 +121,7 @@ class SCENE_PT_gl_lighting(PropertiesPanel, bpy.types.Panel):
         row.operator("gl_lighting.restore_normals", text="", icon="LOOP_BACK")
 
         draw_light_count_note(layout, scene)
-        draw_bake(layout, scene)
+        draw_bake(layout)
         compare_ui.draw(layout, context)
 
 

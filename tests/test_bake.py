@@ -413,3 +413,12 @@ def test_selected_only_bakes_the_selection_and_names_unbaked_users(gl):
     assert report.objects == [other.name]
     assert "GL Bake" in other.data.attributes and "GL Bake" not in obj.data.attributes
     assert any(repr(obj.name) in w and "not baked" in w for w in report.warnings)
+
+
+def test_bake_needs_the_look_applied(gl):
+    _camera()
+    bpy.ops.mesh.primitive_cube_add()
+    with pytest.raises(RuntimeError, match="apply it, then bake"):
+        bpy.ops.gl_lighting.bake()
+    with pytest.raises(gl.addon.bake.BakeError, match="apply the GL look first"):
+        gl.addon.bake.bake(bpy.context.scene)
