@@ -261,6 +261,61 @@ def test_image_equals_reference_at_texel_centres(gl):
     assert nodes["GL Bake Output"].is_active_output
 
 
+def test_image_of_a_smooth_mesh_equals_reference_at_texel_centres(gl):
+    """A smooth sphere's texels: position and normal interpolated from the UV triangle each
+    centre lies in (found here by brute force), lit by the reference."""
+    cam = _camera()
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=10, ring_count=6, radius=1.3)
+    obj = bpy.context.active_object
+    bpy.ops.object.shade_smooth()
+    obj.scale = (1.2, 0.9, 1.0)
+    material = _material("Smooth", diffuse=(0.3, 0.7, 0.4), specular=(0.8, 0.8, 0.8),
+                         shininess=10.0)
+    obj.data.materials.append(material)
+    lights = [_light("POINT", (2.0, -3.0, 2.0), linear_attenuation=0.1),
+              _light("SUN", (0, 0, 5), (math.radians(-40), math.radians(10), 0))]
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    size = 24
+    assert bpy.ops.gl_lighting.bake(target="IMAGE", image_size=size) == {"FINISHED"}
+    got = _pixels(bpy.data.images[f"GL Bake {obj.name}"])[..., :3].reshape(-1, 3)
+
+    mesh = obj.data
+    mesh.calc_loop_triangles()
+    uv = np.array([d.uv for d in mesh.uv_layers.active.data])
+    vertices = np.array([v.co for v in mesh.vertices])
+    corner_vertex = np.array([loop.vertex_index for loop in mesh.loops])
+    corner_normals = np.array([c.vector for c in mesh.corner_normals])
+    triangles = np.array([t.loops[:] for t in mesh.loop_triangles])
+    points, normals, texels = [], [], []
+    for j in range(size):
+        for i in range(size):
+            p = np.array([(i + 0.5) / size, (j + 0.5) / size])
+            for corners in triangles:
+                a, b, c = uv[corners]
+                m = np.array([b - a, c - a]).T
+                if abs(np.linalg.det(m)) < 1e-12:
+                    continue
+                w1, w2 = np.linalg.solve(m, p - a)
+                weights = np.array([1 - w1 - w2, w1, w2])
+                if weights.min() < -1e-6:
+                    continue
+                points.append(weights @ vertices[corner_vertex[corners]])
+                normals.append(weights @ corner_normals[corners])
+                texels.append(j * size + i)
+                break
+    assert len(texels) > size * size // 2
+    points, normals = _world(obj, np.array(points), np.array(normals))
+    expected = ref.shade(points, normals, np.zeros(len(points), bool),
+                         eye=np.array(cam.matrix_world.translation),
+                         view_axis=np.array(cam.matrix_world.col[2][:3]),
+                         lights=[_ref_light(o) for o in lights],
+                         material=_ref_material(material), scene=ref.scene())
+    # A centre within rounding of a shared edge may be lit from either triangle: equal
+    # there up to the interpolation's rounding.
+    assert np.abs(got[texels] - expected).max() <= TOLERANCE
+    assert expected.std() > 0.05
+
+
 def test_image_texels_outside_every_face_are_padded_from_their_neighbours(gl):
     obj, *_ = _plane_scene()
     uv = obj.data.uv_layers.active.uv
