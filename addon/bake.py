@@ -187,10 +187,10 @@ class Bake:
             raise BakeError(f"Cannot bake scene '{scene.name}': it is not the active scene")
         if not scene.gl_lighting.is_applied:
             raise BakeError("Nothing to bake: apply the GL look first")
-        try:
-            look.check_scene(scene)
-        except look.LookError as error:
-            raise BakeError(str(error)) from None
+        if scene.camera is None:  # the live look follows whichever view draws
+            raise BakeError("Cannot bake: the scene has no camera, whose view the bake "
+                            "lights (as the render does): add one or make one the scene "
+                            "camera")
         self.scene, self.target, self.name = scene, target, name
         self.color_space, self.image_size = color_space, image_size
         self.objects = _candidates(scene, objects, target, name)

@@ -24,7 +24,15 @@ from ..node_groups.geometry_model import (
 )
 from ..node_groups.shader_model import MODEL_PREFIX, build_model_group
 from ..node_groups.sources import LIGHT_PREFIX, SCENE_PREFIX
-from . import baked_data, culling, material_tree, scene_reader, storage, vertex_shading
+from . import (
+    baked_data,
+    culling,
+    eevee_normals,
+    material_tree,
+    scene_reader,
+    storage,
+    vertex_shading,
+)
 
 
 class LookError(Exception):
@@ -76,12 +84,6 @@ def _collect(objects: Iterable[bpy.types.Object], report: Report
             lit.append(obj)
     report.objects = len(lit)
     return list(materials.values()), lit
-
-
-def check_scene(scene: bpy.types.Scene) -> None:
-    if scene.camera is None and not scene.gl_lighting.local_viewer:
-        raise LookError("The scene has no camera, which the non-local viewer needs (GL's "
-                        "eye direction): add a camera or turn on Local Viewer")
 
 
 CREATED = "gl_lighting_created"  # custom property: the GL values apply created on this ID
@@ -205,7 +207,6 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
 
 def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None) -> Report:
     """Give the objects (default: every object of the scene) the GL look."""
-    check_scene(scene)
     report = Report()
     candidates = scene_reader.scene_objects(scene) if objects is None else objects
     materials, lit = _collect(candidates, report)
@@ -213,6 +214,7 @@ def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = N
         raise LookError("Nothing to light: " + ("; ".join(report.skipped) or
                                                 "the scene has no mesh objects"))
     _build(scene, materials, lit, report)
+    eevee_normals.turn_on(scene)
     scene.gl_lighting.is_applied = True
     return report
 
@@ -241,7 +243,6 @@ def update(scene: bpy.types.Scene) -> Report:
     report = Report()
     materials, objects = applied_objects(scene)
     if materials:
-        check_scene(scene)
         _build(scene, materials, objects, report)
     return report
 
@@ -265,6 +266,7 @@ def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> Report:
     scene.gl_lighting.is_applied = False
     remove_unused_groups()
     _remove_created_values(scene)
+    eevee_normals.restore(scene)
     return report
 
 

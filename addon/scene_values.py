@@ -59,9 +59,8 @@ class View:
 
 
 def view(scene: bpy.types.Scene) -> View:
+    """The scene camera's view, as a render sees it (the camera must exist)."""
     camera = scene.camera
-    if camera is None:  # only with the local viewer (look.check_scene), which ignores it
-        return View(np.zeros(3), np.array([0.0, 0.0, 1.0]))
     return View(np.array(camera.matrix_world.translation, dtype=np.float64),
                 _unit_z_axis(camera))
 

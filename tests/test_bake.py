@@ -380,6 +380,9 @@ def test_bad_input_is_reported_at_once_and_changes_nothing(gl):
     _assert_refused(["'Cube' has no UV map"], target="IMAGE")
     _assert_refused(["image_size 4 is out of range"], target="IMAGE", image_size=4)
     _assert_refused(["image_size 20000"], target="IMAGE", image_size=20000)
+    camera, bpy.context.scene.camera = bpy.context.scene.camera, None
+    _assert_refused(["the scene has no camera"])
+    bpy.context.scene.camera = camera
     curve = _link(bpy.data.objects.new("Curve", bpy.data.curves.new("Curve", "CURVE")))
     for o in bpy.context.scene.objects:
         o.select_set(o in (curve, cube))
