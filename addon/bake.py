@@ -68,12 +68,15 @@ def _check_options(target: str, name: str, color_space: str, image_size: int) ->
 
 
 def _candidates(scene: bpy.types.Scene, selected: list[bpy.types.Object] | None,
-                target: str, name: str) -> list[bpy.types.Object]:
-    """The lit mesh objects to bake; BakeError naming every one that cannot be."""
+                target: str, name: str, skipped: list[str]) -> list[bpy.types.Object]:
+    """The lit mesh objects to bake; BakeError naming every one that cannot be. Lit objects
+    of other types (curves, text, …) are left out into ``skipped``, unless selected."""
     lit = look.applied_objects(scene)[1]
     problems = []
     if selected is None:
-        objects = lit
+        objects = [o for o in lit if o.type == "MESH"]
+        skipped += [f"'{o.name}' is a {o.type.lower()} object: convert it to a mesh to bake "
+                    "its look" for o in lit if o.type != "MESH"]
     else:
         lit_ids = {o.as_pointer() for o in lit}
         objects = []
@@ -111,7 +114,7 @@ def _candidates(scene: bpy.types.Scene, selected: list[bpy.types.Object] | None,
     if problems:
         raise BakeError("Cannot bake: " + "; ".join(problems))
     if not objects:
-        raise BakeError("Nothing to bake: no object has the GL look" if selected is None
+        raise BakeError("Nothing to bake: no mesh object has the GL look" if selected is None
                         else "Nothing to bake: no lit mesh object is selected")
     return objects
 
@@ -193,10 +196,11 @@ class Bake:
                             "camera")
         self.scene, self.target, self.name = scene, target, name
         self.color_space, self.image_size = color_space, image_size
-        self.objects = _candidates(scene, objects, target, name)
+        self.report = BakeReport()
+        self.objects = _candidates(scene, objects, target, name, self.report.skipped)
+        self.shadings = look.object_shadings(scene, self.objects)[0]
         self.lighting = bake_compute.Lighting.read(scene)
         self.depsgraph = bpy.context.evaluated_depsgraph_get()
-        self.report = BakeReport()
         self.results: list[bake_compute.Result] = []
         self.clamped: list[str] = []
         self.done = 0
@@ -215,8 +219,9 @@ class Bake:
             return False
         obj = self.objects[self.done]
         result, clamped = bake_compute.compute(obj, self.depsgraph, self.lighting,
-                                   self.scene.gl_lighting.shading, self.target,
-                                   self.color_space, self.image_size, self.report.skipped)
+                                               self.shadings[obj.name_full], self.target,
+                                               self.color_space, self.image_size,
+                                               self.report.skipped)
         if result is not None:
             self.results.append(result)
         if clamped:
