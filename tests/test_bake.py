@@ -480,3 +480,28 @@ def test_bake_needs_the_look_applied(gl):
         bpy.ops.gl_lighting.bake()
     with pytest.raises(gl.addon.bake.BakeError, match="apply the GL look first"):
         gl.addon.bake.bake(bpy.context.scene)
+
+
+def test_each_object_bakes_in_its_own_shading_and_curves_are_left_out(gl):
+    obj, cam, lights, materials, scene_ref = _scene("GOURAUD")
+    flat = _link(obj.copy())
+    flat.data = obj.data.copy()
+    flat.location.x += 3
+    flat.gl_lighting.shading = "FLAT"
+    curve = _link(bpy.data.objects.new("Curve", bpy.data.curves.new("Curve", "CURVE")))
+    spline = curve.data.splines.new("BEZIER")
+    spline.bezier_points.add(1)
+    spline.bezier_points[1].co = (1.0, 0.0, 0.0)
+    curve.data.extrude = 0.2
+    curve.data.materials.append(materials[0])
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    report = gl.addon.bake.bake(bpy.context.scene)
+    assert sorted(report.objects) == sorted([obj.name, flat.name])
+    assert any("'Curve' is a curve object" in s for s in report.skipped), report.skipped
+    expected = _corner_reference(obj, cam, lights, materials, scene_ref)
+    assert np.abs(_colors(obj.data, "GL Bake") - expected).max() <= TOLERANCE
+    colors = _colors(flat.data, "GL Bake")
+    sizes = [p.loop_total for p in flat.data.polygons]
+    per_face = np.split(colors, np.cumsum(sizes)[:-1])
+    assert all(np.ptp(face, axis=0).max() == 0 for face in per_face)  # one colour a face
+    assert np.ptp(colors, axis=0).max() > 0.05
