@@ -15,7 +15,7 @@ from __future__ import annotations
 import bpy
 
 from . import material_tree
-from .material_tree import ROLE_BAKE_OUTPUT, TAG, new_owned, owned_nodes
+from .material_tree import ROLE_BAKE_OUTPUT, is_owned, new_owned, owned_nodes
 
 ROLE_FRONT, ROLE_BACK, ROLE_FACING, ROLE_MIX = "bake_front", "bake_back", "bake_facing", "bake_mix"
 ROLE_IMAGE, ROLE_UV = "bake_image", "bake_uv"
@@ -34,29 +34,31 @@ def is_bake_role(role: str) -> bool:
 def remove(material: bpy.types.Material) -> None:
     """Take a bake off the material: the live look's output is active again."""
     tree = material.node_tree
-    for role, node in owned_nodes(tree).items():
+    for role, node in owned_nodes(material).items():
         if is_bake_role(role):
             tree.nodes.remove(node)
-    output = owned_nodes(tree).get(material_tree.ROLE_OUTPUT)
+    output = owned_nodes(material).get(material_tree.ROLE_OUTPUT)
     if output is not None:
         output.is_active_output = True
 
 
-def _node(tree: bpy.types.NodeTree, role: str, bl_idname: str, x: float, y: float):
-    node = new_owned(tree, role, bl_idname, _NAMES.get(role, ""))
+def _node(material: bpy.types.Material, role: str, bl_idname: str, x: float, y: float):
+    node = new_owned(material, role, bl_idname, _NAMES.get(role, ""))
     node.location = (x, y)
     return node
 
 
-def _origin(tree: bpy.types.NodeTree) -> tuple[float, float]:
-    right = max((n.location.x for n in tree.nodes if TAG not in n), default=0.0)
+def _origin(material: bpy.types.Material) -> tuple[float, float]:
+    right = max((n.location.x for n in material.node_tree.nodes
+                 if not is_owned(material, n)), default=0.0)
     return right + 300.0, -200.0
 
 
-def _show(tree: bpy.types.NodeTree, color: bpy.types.NodeSocket, x: float, y: float) -> None:
-    output = _node(tree, ROLE_BAKE_OUTPUT, "ShaderNodeOutputMaterial", x + 500.0, y)
+def _show(material: bpy.types.Material, color: bpy.types.NodeSocket, x: float,
+          y: float) -> None:
+    output = _node(material, ROLE_BAKE_OUTPUT, "ShaderNodeOutputMaterial", x + 500.0, y)
     output.target = "ALL"
-    tree.links.new(color, output.inputs["Surface"])
+    material.node_tree.links.new(color, output.inputs["Surface"])
     output.is_active_output = True
 
 
@@ -64,16 +66,16 @@ def show_attribute(material: bpy.types.Material, front: str, back: str | None) -
     """The colour attribute ``front`` (``back`` on back faces, if given), unlit."""
     remove(material)
     tree = material.node_tree
-    x, y = _origin(tree)
-    front_node = _node(tree, ROLE_FRONT, "ShaderNodeVertexColor", x, y)
+    x, y = _origin(material)
+    front_node = _node(material, ROLE_FRONT, "ShaderNodeVertexColor", x, y)
     front_node.layer_name = front
-    _show(tree, front_node.outputs["Color"], x, y)
+    _show(material, front_node.outputs["Color"], x, y)
     if back is None:
         return
-    back_node = _node(tree, ROLE_BACK, "ShaderNodeVertexColor", x, y - 150.0)
+    back_node = _node(material, ROLE_BACK, "ShaderNodeVertexColor", x, y - 150.0)
     back_node.layer_name = back
-    facing = _node(tree, ROLE_FACING, "ShaderNodeNewGeometry", x, y + 250.0)
-    mix = _node(tree, ROLE_MIX, "ShaderNodeMix", x + 250.0, y - 150.0)
+    facing = _node(material, ROLE_FACING, "ShaderNodeNewGeometry", x, y + 250.0)
+    mix = _node(material, ROLE_MIX, "ShaderNodeMix", x + 250.0, y - 150.0)
     mix.data_type = "RGBA"
     by_id = {s.identifier: s for s in mix.inputs}
     tree.links.new(facing.outputs["Backfacing"], by_id["Factor_Float"])
@@ -81,22 +83,22 @@ def show_attribute(material: bpy.types.Material, front: str, back: str | None) -
     tree.links.new(back_node.outputs["Color"], by_id["B_Color"])
     result = next(s for s in mix.outputs if s.identifier == "Result_Color")
     for k, (role, target) in enumerate(RENDER_TARGETS.items()):
-        output = _node(tree, role, "ShaderNodeOutputMaterial", x + 500.0, y - 150.0 * (k + 1))
+        output = _node(material, role, "ShaderNodeOutputMaterial", x + 500.0, y - 150.0 * (k + 1))
         output.target = target
         tree.links.new(result, output.inputs["Surface"])
     # A new output may have taken the active flag: the exporter reads the active one.
-    owned_nodes(tree)[ROLE_BAKE_OUTPUT].is_active_output = True
+    owned_nodes(material)[ROLE_BAKE_OUTPUT].is_active_output = True
 
 
 def show_image(material: bpy.types.Material, image: bpy.types.Image, uv_map: str) -> None:
     """The baked image on the UV map it was baked on, unlit."""
     remove(material)
     tree = material.node_tree
-    x, y = _origin(tree)
-    uv = _node(tree, ROLE_UV, "ShaderNodeUVMap", x - 200.0, y)
+    x, y = _origin(material)
+    uv = _node(material, ROLE_UV, "ShaderNodeUVMap", x - 200.0, y)
     uv.uv_map = uv_map
-    texture = _node(tree, ROLE_IMAGE, "ShaderNodeTexImage", x, y)
+    texture = _node(material, ROLE_IMAGE, "ShaderNodeTexImage", x, y)
     texture.image = image
     texture.interpolation = "Linear"
     tree.links.new(uv.outputs["UV"], texture.inputs["Vector"])
-    _show(tree, texture.outputs["Color"], x, y)
+    _show(material, texture.outputs["Color"], x, y)

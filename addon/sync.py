@@ -29,10 +29,12 @@ def signature(scene: bpy.types.Scene) -> object:
     materials, objects = look.applied_objects(scene)
     shadings, _ = look.object_shadings(scene, objects)
     planned = look.plan(scene, reading, materials, objects, shadings)
-    return (reading.features, tuple((s.object.name, s.mode) for s in reading.sources),
+    return (reading.features,
+            tuple((s.object.name, s.mode, s.visibility) for s in reading.sources),
             tuple(sorted(shadings.items())),
             tuple(sorted(planned.items())),
-            tuple(sorted(look.with_users_elsewhere(materials, objects))))
+            tuple(sorted(look.with_users_elsewhere(materials, objects))),
+            tuple(look.unreadable_values(scene, reading, materials)))
 
 
 def remember(scene: bpy.types.Scene) -> None:

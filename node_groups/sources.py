@@ -12,11 +12,12 @@ from typing import Literal
 
 import bpy
 
-from .drivers import Var, drive, prop_path
+from .drivers import Var, drive, drive_gl_value
 from .equation.model import LIGHT_FIELDS, LightFeatures
 from .equation.parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS, by_name
 from .equation.physical import gl_color_driver_expression
 from .group_sockets import SocketSpec, ensure_group, fit_name, group_io
+from .visibility import Visibility, factor
 
 SHADER_TREE = "ShaderNodeTree"
 GEOMETRY_TREE = "GeometryNodeTree"
@@ -37,6 +38,7 @@ class LightSource:
     object: bpy.types.Object
     features: LightFeatures
     mode: Literal["CLASSIC", "PHYSICAL"] = "CLASSIC"
+    visibility: Visibility = Visibility()
 
 
 def light_group_name(obj: bpy.types.Object, tree_type: str = SHADER_TREE) -> str:
@@ -80,19 +82,21 @@ def _drive_unit_axis(node: bpy.types.Node, obj: bpy.types.Object) -> None:
 def _color_driver(source: LightSource, field: str, node: bpy.types.Node) -> None:
     """Drive a Combine XYZ with the light's GL colour (CLASSIC), or with the colour that
     makes GL's diffuse term equal Cycles' direct Lambert lighting (PHYSICAL, converted by
-    ``equation.physical``)."""
+    ``equation.physical``); either times whether the light renders (``visibility.factor``)."""
     light = source.object.data
+    renders = factor(source.object, source.visibility, field)
     for i in range(3):
         if source.mode == "PHYSICAL":
             with_exposure = hasattr(light, "exposure")  # Blender 5.0
             variables = [Var("c", light, f"color[{i}]"), Var("e", light, "energy")]
             if with_exposure:
                 variables.append(Var("x", light, "exposure"))
-            drive(node.inputs[i], "default_value", -1,
-                  gl_color_driver_expression(light.type, with_exposure), variables)
+            expression = gl_color_driver_expression(light.type, with_exposure)
+            drive(node.inputs[i], "default_value", -1, f"({expression})*{renders[0]}",
+                  variables + renders[1])
         else:
-            drive(node.inputs[i], "default_value", -1, "v",
-                  [Var("v", light, prop_path(_LIGHT[field].key, i))])
+            drive_gl_value(node.inputs[i], "default_value", -1, light, _LIGHT[field], i,
+                           renders)
 
 
 def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.types.NodeTree:
@@ -131,8 +135,7 @@ def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.
             if source.mode == "PHYSICAL":  # (0, 0, 1): the inverse-square law
                 node.outputs[0].default_value = 1.0
             else:
-                drive(node.outputs[0], "default_value", -1, "v",
-                      [Var("v", light, prop_path(_LIGHT[field].key))])
+                drive_gl_value(node.outputs[0], "default_value", -1, light, _LIGHT[field])
             tree.links.new(node.outputs[0], socket)
     return tree
 
@@ -187,9 +190,8 @@ def build_scene_group(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> b
     tree[OWNER_KEY] = scene.name
     _, group_out = group_io(tree, 200.0)
     ambient = _combine(tree, 0.0, "global ambient")
-    key = _SCENE["global_ambient"].key
     for i in range(3):
-        drive(ambient.inputs[i], "default_value", -1, "v", [Var("v", scene, prop_path(key, i))])
+        drive_gl_value(ambient.inputs[i], "default_value", -1, scene, _SCENE["global_ambient"], i)
     tree.links.new(ambient.outputs[0], group_out.inputs["global_ambient"])
     if tree_type == SHADER_TREE:
         axis = _view_transform(tree, -160.0, "view +Z axis (view vector)", "VECTOR",
