@@ -26,7 +26,7 @@ from ..node_groups.geometry_model import (
     build_object_group,
     build_vertex_model,
 )
-from ..node_groups.shader_model import MODEL_PREFIX, build_model_group
+from ..node_groups.shader_model import CHUNK_PREFIX, MODEL_PREFIX, TERM_PREFIX, build_model_group
 from ..node_groups.sources import LIGHT_PREFIX, SCENE_PREFIX
 from . import (
     baked_data,
@@ -233,6 +233,7 @@ def plan(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
     users = _users(objects)
     instanced = instanced_objects(scene) if settings.prune else set()
     result = {}
+    facts = [culling.light_facts(s) for s in reading.sources] if settings.prune else []
     for material in materials:
         features = scene_reader.material_features(material, settings.prune)
         per_pixel = [o for o in users.get(material.name_full, [])
@@ -241,7 +242,7 @@ def plan(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
         if per_pixel and settings.prune and not any(o.as_pointer() in instanced
                                                     for o in per_pixel):
             dropped = culling.culled(reading.sources, material, per_pixel,
-                                     settings.tolerance)
+                                     settings.tolerance, facts)
         result[material.name_full] = (features, dropped)
     return result
 
@@ -292,9 +293,11 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
             key = planned[material.name_full]
             if key not in models:
                 material_features, dropped = key
-                kept = [s for i, s in enumerate(reading.sources) if i not in dropped]
+                slots = [i for i in range(len(reading.sources)) if i not in dropped]
+                kept = [reading.sources[i] for i in slots]
                 lit = replace(reading.features, lights=tuple(s.features for s in kept))
-                models[key] = build_model_group(scene, lit, material_features, kept, cache)
+                models[key] = build_model_group(scene, lit, material_features, kept, cache,
+                                                slots)
             model = models[key]
         vertex = None
         if modes - {"PHONG"}:
@@ -441,8 +444,8 @@ def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> Report:
     return report
 
 
-GL_GROUP_PREFIXES = (MODEL_PREFIX, LIGHT_PREFIX, SCENE_PREFIX, VERTEX_PREFIX, OBJECT_PREFIX,
-                     ATTRIBUTE_PREFIX)
+GL_GROUP_PREFIXES = (MODEL_PREFIX, CHUNK_PREFIX, TERM_PREFIX, LIGHT_PREFIX, SCENE_PREFIX,
+                     VERTEX_PREFIX, OBJECT_PREFIX, ATTRIBUTE_PREFIX)
 
 
 def remove_unused_groups() -> None:

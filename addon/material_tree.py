@@ -125,6 +125,24 @@ def _remove_owned_drivers(tree: bpy.types.NodeTree, nodes) -> None:
         tree.animation_data.drivers.remove(fcurve)
 
 
+def _input_names(group: bpy.types.NodeTree | None) -> list[str]:
+    if group is None:
+        return []
+    return [item.name for item in group.interface.items_tree
+            if item.item_type == "SOCKET" and item.in_out == "INPUT"]
+
+
+def _fully_driven(tree: bpy.types.NodeTree, group: bpy.types.Node) -> bool:
+    """Whether every input of the model group node has its drivers (3 for a colour)."""
+    if tree.animation_data is None:
+        return False
+    prefix = f'nodes["{group.name}"].inputs['
+    driven = {(fc.data_path, fc.array_index) for fc in tree.animation_data.drivers
+              if fc.data_path.startswith(prefix) and fc.is_valid}
+    wanted = sum(3 if _PARAMS[s.name].is_color else 1 for s in group.inputs)
+    return len(driven) == wanted
+
+
 def _own_output(material: bpy.types.Material) -> bpy.types.Node | None:
     """The output the user's shader rendered through in Cycles before the look."""
     tree, record = material.node_tree, material[BACKUP]
@@ -192,12 +210,17 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
                               (x + 750.0, 300.0 - 200.0 * i))
              for i, (role, bl_idname, name) in enumerate(roles)}
 
-    _remove_owned_drivers(tree, (group,))
+    # Applied already (re-apply, or a light culled in or out): the drivers, which name the
+    # group node's inputs by index, stay valid while the inputs keep their names and order.
+    keep_drivers = model_group is not None and _fully_driven(tree, group) \
+        and _input_names(group.node_tree) == _input_names(model_group)
+    if not keep_drivers:
+        _remove_owned_drivers(tree, (group,))
     primary = model_group or vertex_group
     if group.node_tree is not primary:
         group.node_tree = primary
     group.width = 200.0
-    if model_group is not None:
+    if model_group is not None and not keep_drivers:
         for socket in group.inputs:
             parameter = _PARAMS[socket.name]
             if parameter.is_color:
