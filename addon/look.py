@@ -28,7 +28,15 @@ from ..node_groups.geometry_model import (
 )
 from ..node_groups.shader_model import CHUNK_PREFIX, MODEL_PREFIX, TERM_PREFIX, build_model_group
 from ..node_groups.sources import LIGHT_PREFIX, SCENE_PREFIX
-from . import culling, eevee_normals, material_tree, scene_reader, storage, vertex_shading
+from . import (
+    baked_data,
+    culling,
+    eevee_normals,
+    material_tree,
+    scene_reader,
+    storage,
+    vertex_shading,
+)
 
 
 class LookError(Exception):
@@ -408,16 +416,17 @@ def _left_behind(scene: bpy.types.Scene) -> tuple[list[bpy.types.Material],
              and (OBJECT_FLAG in o or vertex_shading.modifier(o) is not None)])
 
 
-def revert(scene: bpy.types.Scene) -> Report:
+def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> Report:
     """Restore every material of the scene as it was before the GL look, and whatever the
     look was given that left the scene since (still applied, shown by no other applied
-    scene)."""
+    scene); remove what bakes made (``keep_baked``: leave it as user data)."""
     report = Report()
     materials, objects = applied_objects(scene)
     stray_materials, stray_objects = _left_behind(scene)
     materials += [m for m in stray_materials if m not in materials]
     objects += [o for o in stray_objects if o not in objects]
     report.objects = len(objects)
+    baked_data.remove(objects, keep_baked)
     for obj in objects:
         vertex_shading.remove_modifier(obj)
         obj.pop(OBJECT_FLAG, None)

@@ -34,6 +34,7 @@ OWNER = "gl_lighting_scene"  # custom property: the scene whose lights the look 
 OBJECT_FLAG = "gl_lighting_look"  # custom property: 1 on every object that has the look
 ROLE_GROUP, ROLE_EMISSION, ROLE_OUTPUT = "model", "emission", "output"
 ROLE_VERTEX, ROLE_CHOICE = "vertex", "choice"
+ROLE_BAKE_OUTPUT = "bake_output"
 ROLE_FLAG, ROLE_OWN_SURFACE, ROLE_OWN_VOLUME, ROLE_OWN_DISPLACEMENT = (
     "flag", "own surface", "own volume", "own displacement")
 NODE_NAMES = {ROLE_GROUP: "GL Lighting", ROLE_EMISSION: "GL Lighting Emission",
@@ -42,7 +43,8 @@ NODE_NAMES = {ROLE_GROUP: "GL Lighting", ROLE_EMISSION: "GL Lighting Emission",
               ROLE_FLAG: "GL Lighting Object Has Look",
               ROLE_OWN_SURFACE: "GL Lighting or Own Surface",
               ROLE_OWN_VOLUME: "GL Lighting or Own Volume",
-              ROLE_OWN_DISPLACEMENT: "GL Lighting or Own Displacement"}
+              ROLE_OWN_DISPLACEMENT: "GL Lighting or Own Displacement",
+              ROLE_BAKE_OUTPUT: "GL Bake Output"}
 NODE_COLOR = (0.55, 0.35, 0.15)
 _PARAMS = {p.name.capitalize(): p for p in MATERIAL_PARAMETERS}
 
@@ -104,10 +106,13 @@ def _record(material: bpy.types.Material) -> None:
     }
 
 
-def _new_owned(material: bpy.types.Material, role: str, bl_idname: str) -> bpy.types.Node:
+def new_owned(material: bpy.types.Material, role: str, bl_idname: str,
+              name: str = "") -> bpy.types.Node:
+    """A node of ours: tagged with its role and the record's token, so that revert removes
+    it."""
     node = material.node_tree.nodes.new(bl_idname)
     node[TAG], node[TOKEN] = role, material[BACKUP]["token"]
-    node.name = node.label = NODE_NAMES[role]
+    node.name = node.label = name or NODE_NAMES[role]
     node.use_custom_color, node.color = True, NODE_COLOR
     return node
 
@@ -159,7 +164,7 @@ def _sync_role(material: bpy.types.Material, nodes: dict, role: str, bl_idname: 
         nodes.pop(role)
         return None
     if node is None and needed:
-        node = nodes[role] = _new_owned(material, role, bl_idname)
+        node = nodes[role] = new_owned(material, role, bl_idname)
         node.location = location
     return node
 
@@ -242,10 +247,11 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
         flag.attribute_type, flag.attribute_name = "OBJECT", OBJECT_FLAG
         _route_own(tree, mixes, linked, flag.outputs["Fac"], emission, output)
     for other in tree.nodes:
-        if other.bl_idname == "ShaderNodeOutputMaterial" and other is not output:
+        if other.bl_idname == "ShaderNodeOutputMaterial" and not is_owned(material, other):
             other.target = "ALL"
     output.target = "ALL"
-    output.is_active_output = True
+    if ROLE_BAKE_OUTPUT not in nodes:  # a bake on show stays on show (bake_nodes.py)
+        output.is_active_output = True
     # Cycles would build a light tree over every emissive triangle of the look, which no
     # ray ever samples (the look has no BSDF): same image, about 150 ms less per render.
     material.cycles.emission_sampling = "NONE"
