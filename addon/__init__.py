@@ -4,9 +4,20 @@ Each submodule exposes ``register()``/``unregister()``; they run in the order be
 are undone in reverse, so nothing is left behind when the extension is disabled.
 """
 
-from . import compare, inspector_ui, menus, normals, operators, panels, properties, sync
+from . import (
+    bake_operator,
+    compare,
+    inspector_ui,
+    menus,
+    normals,
+    operators,
+    panels,
+    properties,
+    sync,
+)
 
-_MODULES = (properties, operators, normals, compare, inspector_ui, sync, panels, menus)
+_MODULES = (properties, operators, bake_operator, normals, compare, inspector_ui, sync, panels,
+            menus)
 
 
 def register() -> None:
