@@ -17,38 +17,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from tools.benchmark_vertex import KINDS  # noqa: E402
-
-
-def _scene(gl, side: int, lights: int):
-    import bpy
-    import numpy as np
-
-    bpy.ops.wm.read_homefile(use_empty=True)
-    scene = bpy.context.scene
-    bpy.ops.mesh.primitive_grid_add(x_subdivisions=side, y_subdivisions=side, size=4)
-    grid = bpy.context.active_object
-    bpy.ops.object.shade_smooth()
-    material = bpy.data.materials.new("Grid")
-    if bpy.app.version < (5, 0, 0):
-        material.use_nodes = True
-    material.gl_lighting.specular = (1.0, 1.0, 1.0)
-    material.gl_lighting.shininess = 32.0
-    grid.data.materials.append(material)
-    camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-    scene.collection.objects.link(camera)
-    scene.camera, camera.location = camera, (0.0, 0.0, 8.0)
-    rng = np.random.default_rng(0)
-    for i in range(lights):
-        kind = KINDS[i % len(KINDS)]
-        obj = bpy.data.objects.new(f"L{i}", bpy.data.lights.new(f"L{i}", kind))
-        scene.collection.objects.link(obj)
-        obj.location = (*rng.uniform(-2, 2, 2), 1.5)
-        obj.data.gl_lighting.quadratic_attenuation = 0.05
-        obj.data.gl_lighting.spot_exponent = 4.0 if kind == "SPOT" else 0.0
-    scene.gl_lighting.shading = "GOURAUD"
-    bpy.ops.gl_lighting.apply()
-    return scene, grid
+from tools.benchmark_vertex import gouraud_grid  # noqa: E402
 
 
 def _time(run, repeats: int) -> dict:
@@ -83,12 +52,12 @@ def main() -> None:
 
     bake = gl.addon.bake
     side = round((args.corners / 4) ** 0.5)  # a side×side grid has 4·side² corners
-    scene, grid = _scene(gl, side, args.lights)
+    scene, grid, _ = gouraud_grid(side, args.lights, smooth=True, spot_exponent=4.0)
     corners = len(grid.data.loops)
     results = {"bpy": bpy.app.version_string, "lights": args.lights}
     results["color_attribute"] = _time(lambda: bake.bake(scene), args.repeats) | {
         "corners": corners}
-    scene, grid = _scene(gl, 64, args.lights)
+    scene, grid, _ = gouraud_grid(64, args.lights, smooth=True, spot_exponent=4.0)
     size = args.image_size
     results["image"] = _time(lambda: bake.bake(scene, target="IMAGE", image_size=size),
                              args.repeats) | {"texels": size * size}

@@ -76,22 +76,21 @@ def _bench_numpy(vertices: int, lights: int, repeats: int) -> dict:
     return result
 
 
-def bench_geometry_nodes(vertices: int, lights: int, repeats: int) -> dict:
-    """GOURAUD through the add-on's Geometry Nodes modifier on a grid of ``vertices``."""
-    import tempfile
-
-    os.environ.setdefault("BLENDER_USER_RESOURCES", tempfile.mkdtemp())
+def gouraud_grid(subdivisions: int, lights: int, smooth: bool = False,
+                 spot_exponent: float = 0.0):
+    """An empty file's scene with a 4×4 grid of ``subdivisions``² quads (Blinn specular,
+    shininess 32), a camera above it and ``lights`` lights of the 3 point / 3 spot / 2 sun
+    mix at random places (seed 0), under the GL look in Gouraud shading: (scene, grid,
+    lights)."""
     import bpy
 
-    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-    from sample_scenes.addon_loader import ensure_addon
-
-    ensure_addon()
     bpy.ops.wm.read_homefile(use_empty=True)
     scene = bpy.context.scene
-    side = int(round(vertices ** 0.5))
-    bpy.ops.mesh.primitive_grid_add(x_subdivisions=side - 1, y_subdivisions=side - 1, size=4)
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=subdivisions, y_subdivisions=subdivisions,
+                                    size=4)
     grid = bpy.context.active_object
+    if smooth:
+        bpy.ops.object.shade_smooth()
     material = bpy.data.materials.new("Grid")
     if bpy.app.version < (5, 0, 0):
         material.use_nodes = True
@@ -109,9 +108,27 @@ def bench_geometry_nodes(vertices: int, lights: int, repeats: int) -> dict:
         scene.collection.objects.link(obj)
         obj.location = (*rng.uniform(-2, 2, 2), 1.5)
         obj.data.gl_lighting.quadratic_attenuation = 0.05
+        if kind == "SPOT":
+            obj.data.gl_lighting.spot_exponent = spot_exponent
         light_objects.append(obj)
     scene.gl_lighting.shading = "GOURAUD"
     bpy.ops.gl_lighting.apply()
+    return scene, grid, light_objects
+
+
+def bench_geometry_nodes(vertices: int, lights: int, repeats: int) -> dict:
+    """GOURAUD through the add-on's Geometry Nodes modifier on a grid of ``vertices``."""
+    import tempfile
+
+    os.environ.setdefault("BLENDER_USER_RESOURCES", tempfile.mkdtemp())
+    import bpy
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+    from sample_scenes.addon_loader import ensure_addon
+
+    ensure_addon()
+    side = int(round(vertices ** 0.5))
+    scene, grid, light_objects = gouraud_grid(side - 1, lights)
     times = []
     for r in range(repeats):
         light_objects[0].location.x += 0.01 * (r + 1)  # a light moved: the modifier re-runs
