@@ -44,6 +44,11 @@ class LookError(Exception):
     """The GL look cannot be applied as asked; nothing was changed."""
 
 
+# Lights one material may hold with term passes on and still fit Cycles' SVM stack, measured
+# with every term on (tests/test_term_passes.py): 32 fit, 40 do not. Without passes 128 fit.
+TERM_PASS_LIGHTS = 32
+
+
 @dataclass
 class Report:
     materials: list[str] = field(default_factory=list)
@@ -303,6 +308,12 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
                 slots = [i for i in range(len(reading.sources)) if i not in dropped]
                 kept = [reading.sources[i] for i in slots]
                 lit = replace(reading.features, lights=tuple(s.features for s in kept))
+                if term_passes and len(kept) > TERM_PASS_LIGHTS:
+                    report.warnings.append(
+                        f"'{material.name}': {len(kept)} lights with term passes on: Cycles "
+                        f"may run out of shader stack above {TERM_PASS_LIGHTS} (measured: 40 "
+                        "overflow) and render the material wrong; turn the passes off, or "
+                        "raise the tolerance so that culling drops lights")
                 models[key] = build_model_group(scene, lit, material_features, kept, cache,
                                                 slots, term_passes)
             model = models[key]

@@ -140,6 +140,19 @@ def test_passes_with_32_lights_stay_exact_and_within_the_svm_stack(gl, tmp_path)
     _check_passes(s, "Ball", tmp_path, min_pixels=150)
 
 
+@pytest.mark.parametrize("extra, warned", [(0, False), (1, True)])
+def test_passes_over_the_measured_light_limit_are_warned_about(gl, extra, warned):
+    look = gl.addon.look
+    count = look.TERM_PASS_LIGHTS + extra
+    s = _many_light_scene(count)
+    s.scene.gl_lighting.term_passes = True
+    report = look.apply(s.scene)
+    said = [w for w in report.warnings if "term passes on" in w]
+    assert bool(said) == warned, (count, report.warnings)
+    if warned:
+        assert f"{count} lights" in said[0] and "Ball" in said[0], said
+
+
 # --- view layers and trees ---------------------------------------------------------------
 
 
