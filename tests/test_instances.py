@@ -1,4 +1,4 @@
-"""Instances under Flat and Gouraud are lit where each instance is (issue 10, item 5): a
+"""Instances under Flat and Gouraud are lit where each instance is: a
 flat-faced cube drawn through two collection instances and another through a Geometry Nodes
 instance, each rotated, scaled and moved, equals the float64 reference of the Phong look
 (on flat faces under suns and an infinite viewer every mode gives each face one colour)."""

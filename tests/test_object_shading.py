@@ -1,4 +1,4 @@
-"""Shading per object (issue 10, item 3): ``Object.gl_lighting.shading`` picks FLAT, GOURAUD
+"""Shading per object: ``Object.gl_lighting.shading`` picks FLAT, GOURAUD
 or PHONG for one object ('SCENE': the scene's); one material shared by a Gouraud and a
 Phong object renders each right; ``set_shading`` still sets the scene's; Apply to Selected
 never changes how an unselected object renders."""

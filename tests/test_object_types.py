@@ -1,4 +1,4 @@
-"""Every object that renders a surface takes the GL look (issue 10, item 4): curves (bevel,
+"""Every object that renders a surface takes the GL look: curves (bevel,
 extrude), text, NURBS surfaces and metaballs, per pixel exactly like meshes; under Flat and
 Gouraud the ones a Geometry Nodes modifier runs on (curves, text) are lit per vertex, the
 others per pixel with one note; a material shared across them renders right on each."""

@@ -1,4 +1,4 @@
-"""Two scenes, one material (issue 10, item 6): a material's look reads one scene's lights,
+"""Two scenes, one material: a material's look reads one scene's lights,
 so applying in a second scene leaves it to the first and says so; every scene's state stays
 true (nothing reports applied that is not, no scene's objects silently render another
 scene's lights, and Revert in one scene never strips the look from the other)."""
