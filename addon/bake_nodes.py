@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import bpy
 
+from ..node_groups.node_builder import mix_colors
 from . import material_tree
 from .material_tree import ROLE_BAKE_OUTPUT, is_owned, new_owned, owned_nodes
 
@@ -76,12 +77,8 @@ def show_attribute(material: bpy.types.Material, front: str, back: str | None) -
     back_node.layer_name = back
     facing = _node(material, ROLE_FACING, "ShaderNodeNewGeometry", x, y + 250.0)
     mix = _node(material, ROLE_MIX, "ShaderNodeMix", x + 250.0, y - 150.0)
-    mix.data_type = "RGBA"
-    by_id = {s.identifier: s for s in mix.inputs}
-    tree.links.new(facing.outputs["Backfacing"], by_id["Factor_Float"])
-    tree.links.new(front_node.outputs["Color"], by_id["A_Color"])
-    tree.links.new(back_node.outputs["Color"], by_id["B_Color"])
-    result = next(s for s in mix.outputs if s.identifier == "Result_Color")
+    result = mix_colors(tree, mix, facing.outputs["Backfacing"], front_node.outputs["Color"],
+                        back_node.outputs["Color"])
     for k, (role, target) in enumerate(RENDER_TARGETS.items()):
         output = _node(material, role, "ShaderNodeOutputMaterial", x + 500.0, y - 150.0 * (k + 1))
         output.target = target

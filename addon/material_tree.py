@@ -24,6 +24,7 @@ import bpy
 from ..node_groups.drivers import drive_gl_value
 from ..node_groups.equation.parameters import MATERIAL_PARAMETERS
 from ..node_groups.geometry_model import LIT_PER_VERTEX
+from ..node_groups.node_builder import mix_colors
 from ..node_groups.shader_model import COLOR, TERM_PASSES, evaluated_node_count
 from . import storage
 
@@ -234,12 +235,8 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
     if vertex is not None and vertex.node_tree is not vertex_group:
         vertex.node_tree = vertex_group
     if choice is not None:
-        choice.data_type = "RGBA"
-        by_id = {s.identifier: s for s in choice.inputs}
-        tree.links.new(vertex.outputs[LIT_PER_VERTEX], by_id["Factor_Float"])
-        tree.links.new(group.outputs[COLOR], by_id["A_Color"])
-        tree.links.new(vertex.outputs[COLOR], by_id["B_Color"])
-        color = next(s for s in choice.outputs if s.identifier == "Result_Color")
+        color = mix_colors(tree, choice, vertex.outputs[LIT_PER_VERTEX], group.outputs[COLOR],
+                           vertex.outputs[COLOR])
     else:
         color = group.outputs[COLOR]
     tree.links.new(color, emission.inputs["Color"])

@@ -21,7 +21,7 @@ from .equation import model
 from .equation.expr import VECTOR, Expr, input_, inputs_of, labelled, normalize
 from .equation.parameters import MATERIAL_PARAMETERS
 from .group_sockets import SocketSpec, ensure_group, final_name, group_io
-from .node_builder import connect, emit, set_socket_value
+from .node_builder import connect, emit, mix_colors, set_socket_value
 from .sources import GEOMETRY_TREE, SHADER_TREE, LightSource, bind_sources
 
 VERTEX_PREFIX = "GL Vertex Model · "
@@ -255,12 +255,8 @@ def build_attribute_group(two_sided: bool) -> bpy.types.NodeTree:
     back.attribute_type, back.attribute_name = "GEOMETRY", BACK
     geometry = tree.nodes.new("ShaderNodeNewGeometry")
     mix = tree.nodes.new("ShaderNodeMix")
-    mix.data_type = "RGBA"
-    by_id = {s.identifier: s for s in mix.inputs}
-    tree.links.new(geometry.outputs["Backfacing"], by_id["Factor_Float"])
-    tree.links.new(front.outputs["Color"], by_id["A_Color"])
-    tree.links.new(back.outputs["Color"], by_id["B_Color"])
-    result = next(s for s in mix.outputs if s.identifier == "Result_Color")
+    result = mix_colors(tree, mix, geometry.outputs["Backfacing"], front.outputs["Color"],
+                        back.outputs["Color"])
     tree.links.new(result, group_out.inputs["Color"])
     back.location, geometry.location, mix.location = (0.0, -250.0), (0.0, 250.0), (220.0, 0.0)
     return tree

@@ -40,6 +40,19 @@ def set_socket_value(socket: bpy.types.NodeSocket, value: Value) -> None:
         socket.default_value = value
 
 
+def mix_colors(tree: bpy.types.NodeTree, mix: bpy.types.Node, factor: bpy.types.NodeSocket,
+               a: bpy.types.NodeSocket, b: bpy.types.NodeSocket) -> bpy.types.NodeSocket:
+    """Wire ``mix`` (a Mix node, in any tree) as the colour a where ``factor`` is 0 and b
+    where it is 1; its result socket. (The Mix node's float, vector and colour sockets share
+    names, so they are found by identifier.)"""
+    mix.data_type = "RGBA"
+    by_id = {s.identifier: s for s in mix.inputs}
+    tree.links.new(factor, by_id["Factor_Float"])
+    tree.links.new(a, by_id["A_Color"])
+    tree.links.new(b, by_id["B_Color"])
+    return next(s for s in mix.outputs if s.identifier == "Result_Color")
+
+
 def connect(tree: bpy.types.NodeTree, source, destination: bpy.types.NodeSocket) -> None:
     """Link a socket, or write a constant, into ``destination``."""
     if isinstance(source, bpy.types.NodeSocket):
