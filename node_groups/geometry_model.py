@@ -20,9 +20,17 @@ from .drivers import drive_gl_value
 from .equation import model
 from .equation.expr import VECTOR, Expr, input_, inputs_of, labelled, normalize
 from .equation.parameters import MATERIAL_PARAMETERS
-from .group_sockets import SocketSpec, ensure_group, final_name, group_io
+from .group_sockets import SocketSpec, built, ensure_group, final_name, group_io, mark_built
 from .node_builder import connect, emit, mix_colors, set_socket_value
-from .sources import GEOMETRY_TREE, SHADER_TREE, LightSource, bind_sources
+from .shader_model import COLOR, SUM, chunk_group, light_chunks
+from .sources import (
+    GEOMETRY_TREE,
+    SHADER_TREE,
+    LightSource,
+    bind_sources,
+    light_signature,
+    scene_signature,
+)
 
 VERTEX_PREFIX = "GL Vertex Model · "
 OBJECT_PREFIX = "GL Vertex Object · "
@@ -149,7 +157,21 @@ def build_vertex_model(scene: bpy.types.Scene, scene_features: model.SceneFeatur
     """The lighting of one kind of material, per vertex (GOURAUD) or face (FLAT), as a
     Geometry Nodes group: material values in, colour fields out (front, and back when
     two-sided). Shared by every object and material with these features, like the shader
-    model groups; the per-object wrapper (:func:`build_object_group`) feeds the values."""
+    model groups; the per-object wrapper (:func:`build_object_group`) feeds the values.
+    The lights are the shader side's chunk and term groups in their geometry copies
+    (``shader_model.light_chunks``), chained once per side, so no tree grows with the
+    light count; a group built from the same signature is reused."""
+    name = (f"{VERTEX_PREFIX}{shading.lower()} · {len(sources)} lights · "
+            + _digest((scene.name_full, scene_features, material_features,
+                       [(s.object.name_full, s.mode) for s in sources], shading)))
+    signature = repr((scene_signature(scene), scene_features, material_features,
+                      [light_signature(s) for s in sources], shading))
+    existing = built(name, GEOMETRY_TREE, signature)
+    if existing is not None:
+        return existing
+    chunks = light_chunks(sources, list(range(len(sources))), scene_features,
+                          material_features, cache, GEOMETRY_TREE)
+    term_inputs = {n for chunk in chunks for _, _, names in chunk for n in names}
     front_n = labelled(normalize(input_("world_normal", VECTOR)), "n")
     sides: list[tuple[str, Expr]] = [(FRONT, front_n)]
     if scene_features.two_sided:
@@ -159,28 +181,46 @@ def build_vertex_model(scene: bpy.types.Scene, scene_features: model.SceneFeatur
         view = labelled(normalize(input_("eye", VECTOR) - position), "v")
     else:
         view = input_("view_axis", VECTOR)
-    outputs = [model.material_color(scene_features, material_features,
-                                    model.Surface(position=position, normal=n, view=view,
-                                                  divide_by_length=True))
-               for _, n in sides]
-    needed = inputs_of(outputs)
+    base = model.base_color(scene_features, material_features)
+    point = {"position": position, "view": view}
+    used_point = [n for n in point if n in term_inputs]
+    normals = [n for _, n in sides] if "normal" in term_inputs else []
+    needed = inputs_of([base, *(point[n] for n in used_point), *normals])
+    needed |= {f"m_{n[len('material '):]}" for n in term_inputs if n.startswith("material ")}
 
     inputs = _material_sockets(needed)
-    name = (f"{VERTEX_PREFIX}{shading.lower()} · {len(sources)} lights · "
-            + _digest((scene.name_full, scene_features, material_features,
-                       [(s.object.name_full, s.mode) for s in sources], shading)))
     tree = ensure_group(name, GEOMETRY_TREE, inputs,
                         [SocketSpec(attribute, "color") for attribute, _ in sides])
     group_in, group_out = group_io(tree, 0.0)
     group_in.location = (-1600.0, 600.0)
     bind: dict[str, object] = {f"m_{spec.name.lower()}": group_in.outputs[spec.name]
                                for spec in inputs}
-    bind.update(_world_surface(tree, shading))
-    bind.update(bind_sources(tree, scene, sources, needed, cache))
-    emitted = emit(tree, outputs, bind, origin=(-400.0, 0.0))
-    group_out.location.x = max((n.location.x for n in emitted.nodes), default=0.0) + 250.0
-    for (attribute, _), source in zip(sides, emitted.sources, strict=True):
-        connect(tree, source, group_out.inputs[attribute])
+    if needed & {"position", "world_normal"}:
+        bind.update(_world_surface(tree, shading))
+    bind.update(bind_sources(tree, scene, [], needed, cache))  # the scene's source group
+    shared = emit(tree, [base, *(point[n] for n in used_point), *normals], bind,
+                  origin=(-400.0, 0.0))
+    values = {f"material {n[2:]}": bind[n] for n in needed if n.startswith("m_")}
+    values.update(zip(used_point, shared.sources[1:1 + len(used_point)], strict=True))
+    side_normals = shared.sources[1 + len(used_point):] or [None] * len(sides)
+    x = max((n.location.x for n in shared.nodes), default=0.0) + 250.0
+    for s, ((attribute, _), normal) in enumerate(zip(sides, side_normals, strict=True)):
+        color = shared.sources[0]
+        for i, chunk in enumerate(chunks):
+            node = tree.nodes.new("GeometryNodeGroup")
+            node.node_tree = chunk_group(scene, chunk, cache)
+            node.label = ", ".join(source.object.name for source, _, _ in chunk)
+            node.location = (x + 250.0 * i, -300.0 * s)
+            for socket in node.inputs:
+                connect(tree, color if socket.name == SUM else normal
+                        if socket.name == "normal" else values[socket.name], socket)
+            color = node.outputs[COLOR]
+        if scene_features.clamp:
+            color = emit(tree, [model.finished(scene_features, input_("sum", VECTOR))],
+                         {"sum": color}, origin=(x + 250.0 * len(chunks), -300.0 * s)).sources[0]
+        connect(tree, color, group_out.inputs[attribute])
+    group_out.location.x = x + 250.0 * len(chunks) + 500.0
+    mark_built(tree, signature)
     return tree
 
 

@@ -156,18 +156,18 @@ def final_name(tree: bpy.types.NodeTree) -> str:
 def finish_rebuilds() -> None:
     """Put every group rebuilt aside in this pass in place of the one it replaces: all users
     move over, the old group goes, the new one takes its name."""
-    while _pending:
-        old, new, name = _pending.pop()
+    for old, new, _ in _pending:
         old.user_remap(new)
-        bpy.data.node_groups.remove(old)
+    bpy.data.batch_remove([old for old, _, _ in _pending])  # one scan for users, not one each
+    while _pending:
+        _, new, name = _pending.pop()
         new.name = name
 
 
 def abandon_rebuilds() -> None:
     """A pass failed: drop the half-built replacements, keep the groups in use."""
-    while _pending:
-        _, new, _ = _pending.pop()
-        bpy.data.node_groups.remove(new)
+    bpy.data.batch_remove([new for _, new, _ in _pending])
+    _pending.clear()
 
 
 def group_io(tree: bpy.types.NodeTree, width: float) -> tuple[bpy.types.Node, bpy.types.Node]:

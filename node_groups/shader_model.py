@@ -23,7 +23,16 @@ from .equation.expr import (
 )
 from .group_sockets import SocketSpec, built, ensure_group, group_io, mark_built
 from .node_builder import connect, emit
-from .sources import SHADER_TREE, LightSource, bind_sources, light_signature, scene_signature
+from .sources import (
+    GEOMETRY_TREE,
+    GROUP_NODE,
+    KIND_SUFFIX,
+    SHADER_TREE,
+    LightSource,
+    bind_sources,
+    light_signature,
+    scene_signature,
+)
 
 MODEL_PREFIX = "GL Model · "
 COLOR = "Color"
@@ -81,26 +90,29 @@ def _term_socket(input_name: str) -> str:
 
 
 def term_group_name(light: model.LightFeatures, material_features: model.MaterialFeatures,
-                    specular_model: str) -> str:
+                    specular_model: str, tree_type: str = SHADER_TREE) -> str:
     identity = repr((light, material_features, specular_model))
     digest = hashlib.sha1(identity.encode()).hexdigest()[:6]
     return (f"{TERM_PREFIX}{light.type.title()} · {_terms_letters(material_features)} · "
-            f"{digest}")
+            f"{digest}{KIND_SUFFIX[tree_type]}")
 
 
 def build_term_group(light: model.LightFeatures, material_features: model.MaterialFeatures,
-                     scene_features: model.SceneFeatures) -> bpy.types.NodeTree:
+                     scene_features: model.SceneFeatures, tree_type: str = SHADER_TREE
+                     ) -> bpy.types.NodeTree:
     """att·spot·[a_m·a_l + (n⊙l) d_m·d_l + f (n⊙h)^s s_m·s_l] of one light (§2.12.1), from
     the shading point (position, lighting normal, view vector), the material's values and
     the light's fields. Every light with the same features under every material with the
     same features uses this one group, so a material's tree holds one group node per light
-    and the nodes of each term exist once (Blender rebuilds a tree on every node added)."""
-    name = term_group_name(light, material_features, scene_features.specular_model)
+    and the nodes of each term exist once (Blender rebuilds a tree on every node added).
+    ``tree_type`` GEOMETRY_TREE gives the per-vertex copy (Geometry Nodes cannot hold shader
+    groups), which forms l as VP·(1/|VP|) (``model.Surface.divide_by_length``)."""
+    name = term_group_name(light, material_features, scene_features.specular_model, tree_type)
     signature = repr((light, material_features, scene_features.specular_model))
-    existing = built(name, SHADER_TREE, signature)
+    existing = built(name, tree_type, signature)
     if existing is not None:
         return existing
-    surface = model.Surface()
+    surface = model.Surface(divide_by_length=tree_type == GEOMETRY_TREE)
     parts = model.light_parts(0, light, material_features, scene_features, surface)
     outputs = {TERM_OUTPUTS[name]: labelled(term * parts.factor, name)
                for name, term in parts.terms().items()}
@@ -117,8 +129,7 @@ def build_term_group(light: model.LightFeatures, material_features: model.Materi
              **dict.fromkeys((SUM, *_SURFACE_INPUTS), VECTOR)}
     inputs = [SocketSpec(_term_socket(n), "vector" if kinds[n] == VECTOR else "float")
               for n in names]
-    tree = ensure_group(name, SHADER_TREE, inputs,
-                        [SocketSpec(o, "vector") for o in outputs])
+    tree = ensure_group(name, tree_type, inputs, [SocketSpec(o, "vector") for o in outputs])
     group_in, group_out = group_io(tree, 0.0)
     group_in.location = (-400.0, 0.0)
     bind = {n: group_in.outputs[_term_socket(n)] for n in names}
@@ -177,21 +188,10 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
     surface.normal = terms.lighting_normal(raw_normal, backfacing, scene_features.two_sided)
     surface.view = (_local_view(surface.position) if scene_features.local_viewer
                     else input_("view_axis", VECTOR))
-    # A light that adds nothing to this material (its terms all fold to 0) gets no nodes.
     slots = list(range(len(sources))) if slots is None else slots
-    lit = [(source, light, slot) for source, light, slot
-           in zip(sources, scene_features.lights, slots, strict=True)
-           if not model.light_term(0, light, material_features, scene_features,
-                                   model.Surface()).is_const]
-    term_groups, term_inputs = [], []
-    for _, light, _ in lit:
-        term_name = term_group_name(light, material_features, scene_features.specular_model)
-        if term_name not in cache:
-            cache[term_name] = build_term_group(light, material_features, scene_features)
-        group = cache[term_name]
-        term_groups.append(group)
-        term_inputs.append([item.name for item in group.interface.items_tree
-                            if item.item_type == "SOCKET" and item.in_out == "INPUT"])
+    chunks = light_chunks(sources, slots, scene_features, material_features, cache,
+                          SHADER_TREE)
+    term_inputs = [names for chunk in chunks for _, _, names in chunk]
     base = model.base_color(scene_features, material_features)
     wanted = {f"m_{n[len('material '):]}" for names in term_inputs for n in names
               if n.startswith("material ")}
@@ -234,11 +234,8 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
     color = shared.sources[0]
     sums = dict(zip(starts, shared.sources[1 + len(used_point):], strict=True))
     x = max((n.location.x for n in shared.nodes), default=0.0) + 250.0
-    chunks: dict[int, list] = {}
-    for (source, _, slot), group, names in zip(lit, term_groups, term_inputs, strict=True):
-        chunks.setdefault(slot // LIGHTS_PER_CHUNK, []).append((source, group, names))
-    for i, chunk in enumerate(chunks.values()):
-        group = _chunk_group(scene, chunk, cache, term_passes)
+    for i, chunk in enumerate(chunks):
+        group = chunk_group(scene, chunk, cache, term_passes)
         node = tree.nodes.new("ShaderNodeGroup")
         node.node_tree = group
         node.label = ", ".join(source.object.name for source, _, _ in chunk)
@@ -261,6 +258,29 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
         connect(tree, value, group_out.inputs[TERM_PASSES[term]])
     mark_built(tree, signature)
     return tree
+
+
+def light_chunks(sources: list[LightSource], slots: list[int],
+                 scene_features: model.SceneFeatures, material_features: model.MaterialFeatures,
+                 cache: dict[str, bpy.types.NodeTree], tree_type: str) -> list[list]:
+    """The lights that add something to this material (one whose terms all fold to 0 gets
+    no nodes) as (light source, its term group, the group's input names), in chunks of the
+    slots 8k to 8k + 7 (``slots``: each source's place among the scene's lights), so culling
+    one light in or out changes one chunk."""
+    chunks: dict[int, list] = {}
+    for source, light, slot in zip(sources, scene_features.lights, slots, strict=True):
+        if model.light_term(0, light, material_features, scene_features,
+                            model.Surface()).is_const:
+            continue
+        name = term_group_name(light, material_features, scene_features.specular_model,
+                               tree_type)
+        if name not in cache:
+            cache[name] = build_term_group(light, material_features, scene_features, tree_type)
+        group = cache[name]
+        names = [item.name for item in group.interface.items_tree
+                 if item.item_type == "SOCKET" and item.in_out == "INPUT"]
+        chunks.setdefault(slot // LIGHTS_PER_CHUNK, []).append((source, group, names))
+    return list(chunks.values())
 
 
 def _pass_starts(scene_features: model.SceneFeatures,
@@ -289,21 +309,22 @@ LIGHTS_PER_CHUNK = 8
 CHUNK_PREFIX = "GL Sum · "
 
 
-def _chunk_group(scene: bpy.types.Scene, chunk: list, cache: dict[str, bpy.types.NodeTree],
-                 term_passes: bool = False) -> bpy.types.NodeTree:
+def chunk_group(scene: bpy.types.Scene, chunk: list, cache: dict[str, bpy.types.NodeTree],
+                term_passes: bool = False) -> bpy.types.NodeTree:
     """A group adding up to ``LIGHTS_PER_CHUNK`` lights into the sum: per light its source
     group and its term group, chained through the sum (with ``term_passes``, also through
     one sum per bracket term). ``chunk`` is a list of (light source, term group, term group
-    input names)."""
+    input names); the term groups' tree type (shader or geometry) is the chunk's."""
+    tree_type = chunk[0][1].bl_idname
     identity = repr([(light_signature(source), group.name, names)
                      for source, group, names in chunk] + [scene.name_full])
     if term_passes:
         identity += " term passes"
     digest = hashlib.sha1(identity.encode()).hexdigest()[:8]
-    name = f"{CHUNK_PREFIX}{len(chunk)} lights · {digest}"
+    name = f"{CHUNK_PREFIX}{len(chunk)} lights · {digest}{KIND_SUFFIX[tree_type]}"
     if name in cache:
         return cache[name]
-    existing = built(name, SHADER_TREE, identity)
+    existing = built(name, tree_type, identity)
     if existing is not None:
         cache[name] = existing
         return existing
@@ -316,14 +337,14 @@ def _chunk_group(scene: bpy.types.Scene, chunk: list, cache: dict[str, bpy.types
         group.interface.items_tree.get(TERM_OUTPUTS[t]) for _, group, _ in chunk)]
     inputs += [SocketSpec(_pass_sum_socket(t), "vector") for t in passed]
     outputs += [SocketSpec(TERM_OUTPUTS[t], "vector") for t in passed]
-    tree = cache[name] = ensure_group(name, SHADER_TREE, inputs, outputs)
+    tree = cache[name] = ensure_group(name, tree_type, inputs, outputs)
     group_in, group_out = group_io(tree, 250.0 * len(chunk))
     color = group_in.outputs[SUM]
     sums = {t: group_in.outputs[_pass_sum_socket(t)] for t in passed}
     for i, (source, group, names) in enumerate(chunk):
         light_sockets = bind_sources(tree, scene, [source], {
             f"L0_{n[len('light '):]}" for n in names if n.startswith("light ")}, cache)
-        term = tree.nodes.new("ShaderNodeGroup")
+        term = tree.nodes.new(GROUP_NODE[tree_type])
         term.node_tree = group
         term.label = f"{source.object.name} (term)"
         term.location = (250.0 * i, -300.0)

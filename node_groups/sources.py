@@ -24,7 +24,7 @@ GEOMETRY_TREE = "GeometryNodeTree"
 LIGHT_PREFIX = "GL Light · "
 SCENE_PREFIX = "GL Scene · "
 # Geometry node trees cannot hold shader groups: per-vertex shading gets its own copies.
-_KIND_SUFFIX = {SHADER_TREE: "", GEOMETRY_TREE: " (vertex)"}
+KIND_SUFFIX = {SHADER_TREE: "", GEOMETRY_TREE: " (vertex)"}
 OWNER_KEY = "gl_lighting_source"  # custom property naming the object/scene a group serves
 
 _LIGHT = by_name(LIGHT_PARAMETERS)
@@ -42,11 +42,11 @@ class LightSource:
 
 
 def light_group_name(obj: bpy.types.Object, tree_type: str = SHADER_TREE) -> str:
-    return fit_name(LIGHT_PREFIX, obj.name, _KIND_SUFFIX[tree_type])
+    return fit_name(LIGHT_PREFIX, obj.name, KIND_SUFFIX[tree_type])
 
 
 def scene_group_name(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> str:
-    return fit_name(SCENE_PREFIX, scene.name, _KIND_SUFFIX[tree_type])
+    return fit_name(SCENE_PREFIX, scene.name, KIND_SUFFIX[tree_type])
 
 
 def _socket_kind(field: str) -> str:
@@ -241,7 +241,7 @@ def build_scene_group(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> b
     return tree
 
 
-_GROUP_NODE = {SHADER_TREE: "ShaderNodeGroup", GEOMETRY_TREE: "GeometryNodeGroup"}
+GROUP_NODE = {SHADER_TREE: "ShaderNodeGroup", GEOMETRY_TREE: "GeometryNodeGroup"}
 
 
 def bind_sources(tree: bpy.types.NodeTree, scene: bpy.types.Scene, sources: list[LightSource],
@@ -252,7 +252,7 @@ def bind_sources(tree: bpy.types.NodeTree, scene: bpy.types.Scene, sources: list
     tree_type = tree.bl_idname
 
     def group_node(group: bpy.types.NodeTree, label: str, y: float) -> bpy.types.Node:
-        node = tree.nodes.new(_GROUP_NODE[tree_type])
+        node = tree.nodes.new(GROUP_NODE[tree_type])
         node.node_tree = group
         node.location, node.label = (-600.0, y), label
         return node

@@ -55,13 +55,19 @@ def _largest_tree() -> int:
     return max(len(g.nodes) for g in bpy.data.node_groups if g.name.startswith(GL_PREFIX))
 
 
-def test_no_tree_grows_with_the_light_count(gl):
+@pytest.mark.parametrize("shading", ["PHONG", "GOURAUD"])
+def test_no_tree_grows_with_the_light_count(gl, shading):
     sizes = {}
     for lights in (8, 64):
         bpy.ops.wm.read_homefile(use_empty=True)
         _scene(lights)
+        bpy.context.scene.gl_lighting.shading = shading
         assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
-        assert bpy.data.materials["M0"].gl_lighting.node_count > 10 * lights  # all built
+        if shading == "PHONG":
+            assert bpy.data.materials["M0"].gl_lighting.node_count > 10 * lights  # all built
+        else:  # every light's source group, in its Geometry Nodes copy
+            assert len([g for g in bpy.data.node_groups if g.name.startswith("GL Light · ")
+                        and g.bl_idname == "GeometryNodeTree"]) == lights
         sizes[lights] = _largest_tree()
     # 8× the lights: the model group gains one chunk node per 8 lights, nothing else grows.
     assert sizes[64] <= sizes[8] + 64 // 8, sizes

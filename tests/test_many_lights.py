@@ -1,4 +1,5 @@
-"""Many lights on one material: the look stays exact and within Cycles' SVM stack.
+"""Many lights on one material: the look stays exact and within Cycles' SVM stack, and
+per vertex the stored colours stay exact.
 
 GL itself stops at 8 lights; the look must not. Cycles compiles a material into SVM code
 with a fixed stack (255 floats) and, when a tree needs more, prints "out of SVM stack space"
@@ -10,8 +11,10 @@ from __future__ import annotations
 
 import math
 
+import bpy
 import numpy as np
 import pytest
+from pass_reference import corner_reference
 from scenes import GLScene
 
 pytestmark = pytest.mark.blender
@@ -19,11 +22,12 @@ pytestmark = pytest.mark.blender
 KINDS = ("POINT", "SPOT", "SUN")
 
 
-def _many_light_scene(count: int) -> GLScene:
+def _many_light_scene(count: int, shading: str = "PHONG") -> GLScene:
     """One shiny ball under ``count`` lights spread over the camera's half of the sky, every
     one with specular, the point and spot lights with all three attenuation terms, the spots
     aimed at the ball with a cone wide enough to reach all of it."""
     s = GLScene(40, 30)
+    s.scene.gl_lighting.shading = shading
     s.camera((0.0, -6.0, 0.0), lens=60.0)
     s.set_scene(global_ambient=(0.02, 0.02, 0.02), clamp=False)
     ball = s.material("Ball", ambient=(0.2, 0.2, 0.2), diffuse=(0.6, 0.5, 0.4),
@@ -64,3 +68,17 @@ def test_many_lights_render_exactly(gl, count):
     without = s.reference_image(render, lights=lights[:-1])
     assert np.nanmax(np.abs(comparison.expected - without)) > 1e-3
 
+
+
+@pytest.mark.parametrize("count", [32, 64, 128])
+def test_many_lights_gouraud_corners_exact(gl, count):
+    """Per vertex the lights are the same term and chunk groups, in Geometry Nodes: every
+    face corner's stored colour is the float64 reference's."""
+    s = _many_light_scene(count, shading="GOURAUD")
+    s.apply()
+    ball = bpy.data.objects["Ball"]
+    got, expected = corner_reference(s, ball, "Ball")
+    error = np.abs(got - expected).max()
+    print(f"{count} lights, Gouraud: max abs error at the corners {error:.3g}")
+    assert error <= 1e-5
+    assert np.ptp(expected, axis=0).max() > 0.1  # the corners differ
