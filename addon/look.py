@@ -138,16 +138,28 @@ def instanced_objects(scene: bpy.types.Scene) -> set[int]:
     """Objects (as pointers) the scene draws as instances: of collections, of Geometry Nodes
     or particles. A modifier runs once on the source, before it is instanced, so what it
     computes is where the source is, not where each instance is."""
-    collections = [o.instance_collection for o in scene_reader.scene_objects(scene)
+    shown = scene_reader.scene_objects(scene)
+    collections = [o.instance_collection for o in shown
                    if o.instance_type == "COLLECTION" and o.instance_collection is not None]
     found = {obj.as_pointer() for c in collections for obj in c.all_objects}
-    if scene == bpy.context.scene:
+    # Walking the depsgraph's instances costs about 0.5 ms per object: only when something
+    # shown can make instances other than of a collection.
+    if scene == bpy.context.scene and any(map(_makes_instances, shown)):
         depsgraph = bpy.context.evaluated_depsgraph_get()
         found |= {instance.object.original.as_pointer()
                   for instance in depsgraph.object_instances
                   if instance.is_instance
                   and instance.object.original != instance.parent.original}
     return found
+
+
+def _makes_instances(obj: bpy.types.Object) -> bool:
+    """Whether the object may instance other objects: by its vertices or faces, particles,
+    or a Geometry Nodes modifier (GL Lighting's own makes none)."""
+    return (obj.instance_type in {"VERTS", "FACES"} or len(obj.particle_systems) > 0
+            or any(m.type == "NODES" and not (m.node_group is not None
+                                              and group_sockets.is_generated(m.node_group))
+                   for m in obj.modifiers))
 
 
 def object_shadings(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object]
@@ -375,9 +387,14 @@ def _note_other_scenes(scene: bpy.types.Scene, objects: list[bpy.types.Object],
                        report: Report) -> None:
     """An object is one object in every scene it is linked into: its look (and the lights
     that light it) is this scene's there too. Said once, naming them."""
+    others_of: dict[int, list[str]] = {}  # Object.users_scene scans every scene per object
+    for other in bpy.data.scenes:
+        if other != scene:
+            for obj in other.objects:
+                others_of.setdefault(obj.as_pointer(), []).append(f"'{other.name}'")
     elsewhere = []
     for obj in objects:
-        others = [f"'{s.name}'" for s in obj.users_scene if s != scene]
+        others = others_of.get(obj.as_pointer())
         if others:
             elsewhere.append(f"'{obj.name}' (also in {', '.join(others)})")
     if elsewhere:
