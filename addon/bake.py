@@ -11,13 +11,12 @@ modifiers change the topology is skipped with a warning.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import bpy
 import numpy as np
 
-from . import bake_compute, bake_nodes, baked_data, look, material_tree
+from . import bake_compute, bake_nodes, baked_data, look, material_tree, stepped
 
 TARGETS = ("COLOR_ATTRIBUTE", "IMAGE")
 COLOR_SPACES = ("AS_IS", "DISPLAY")
@@ -27,7 +26,6 @@ BACK_SUFFIX = " Back"
 GEOMETRY_TYPES = {"CURVE", "SURFACE", "META", "FONT", "CURVES", "POINTCLOUD", "VOLUME",
                   "GPENCIL", "GREASEPENCIL"}
 
-Progress = Callable[[int, int, str], None]  # (objects done, objects in all, next object)
 
 
 class BakeError(Exception):
@@ -229,6 +227,10 @@ class Bake:
         self.done += 1
         return self.done < self.total
 
+    def cancel(self) -> None:
+        """Nothing is written before :meth:`write`: dropping the results undoes the steps."""
+        self.results.clear()
+
     def write(self) -> BakeReport:
         """Store what :meth:`step` computed and show it in the materials."""
         while self.step():
@@ -266,16 +268,9 @@ class Bake:
         return report
 
 
-def bake(scene: bpy.types.Scene, *, progress: Progress | None = None, **options
+def bake(scene: bpy.types.Scene, *, progress: stepped.Progress | None = None, **options
          ) -> BakeReport:
     """Bake the GL look of the scene's lit objects at the current frame (options: those of
     :class:`Bake`). ``progress(done, total, next object)`` is called before each object and
     once at the end; whatever it raises stops the bake with nothing written."""
-    job = Bake(scene, **options)
-    while True:
-        if progress is not None:
-            progress(job.done, job.total, job.next_name)
-        if job.done == job.total:
-            break
-        job.step()
-    return job.write()
+    return stepped.run(Bake(scene, **options), progress)  # type: ignore[return-value]

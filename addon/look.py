@@ -35,6 +35,7 @@ from . import (
     material_tree,
     passes,
     scene_reader,
+    stepped,
     storage,
     vertex_shading,
 )
@@ -265,19 +266,6 @@ def plan(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
     return result
 
 
-def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
-           objects: list[bpy.types.Object], report: Report) -> None:
-    _refuse_foreign_groups()
-    try:
-        _build_pass(scene, materials, objects, report)
-    except BaseException:
-        group_sockets.abandon_rebuilds()
-        raise
-    group_sockets.finish_rebuilds()
-    remove_unused_groups()
-    passes.update(scene, applied=True)
-
-
 def with_users_elsewhere(materials: list[bpy.types.Material],
                           objects: list[bpy.types.Object]) -> set[str]:
     """Materials also used by objects that do not get the look (they keep the user's
@@ -289,83 +277,166 @@ def with_users_elsewhere(materials: list[bpy.types.Material],
                          if s.material is not None) if name in wanted}
 
 
-def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
-                objects: list[bpy.types.Object], report: Report) -> None:
-    reading = scene_reader.read_scene(scene)
-    report.warnings += reading.warnings + unreadable_values(scene, reading, materials)
-    _ensure_values(scene, reading)
-    shadings, reasons = object_shadings(scene, objects)
-    if reasons:
-        report.warnings.append("GL Lighting: lit per pixel instead of per vertex or face: "
-                               + ", ".join(reasons))
-    term_passes = scene.gl_lighting.term_passes
-    per_vertex = sorted(o.name for o in objects if shadings[o.name_full] != "PHONG")
-    if term_passes and per_vertex:
-        report.warnings.append("Term passes are written by objects lit per pixel only, not "
-                               "by " + ", ".join(f"'{name}'" for name in per_vertex))
-    cache: dict[str, bpy.types.NodeTree] = {}
-    planned = plan(scene, reading, materials, objects, shadings)
-    features = {name: material_features for name, (material_features, _) in planned.items()}
-    users = _users(objects)
-    shared = with_users_elsewhere(materials, objects)
-    models: dict[object, bpy.types.NodeTree] = {}
-    attribute_group = None
-    for material in materials:
-        modes = {shadings[o.name_full] for o in users.get(material.name_full, [])}
+class Build:
+    """One pass of the look over ``materials`` and ``objects`` (a :class:`stepped.Job`):
+    each :meth:`step` builds the groups of one material or object, into new groups or fresh
+    copies of the groups in use (``group_sockets.ensure_group``), so nothing the file shows
+    changes; :meth:`write` puts them into the materials and modifiers; :meth:`cancel` removes
+    what the steps built. Refused (LookError, nothing changed) when one of the user's groups
+    carries one of our names."""
+
+    def __init__(self, scene: bpy.types.Scene, materials: list[bpy.types.Material],
+                 objects: list[bpy.types.Object], report: Report,
+                 applying: bool = False) -> None:
+        _refuse_foreign_groups()
+        self.scene, self.materials, self.objects, self.report = scene, materials, objects, report
+        self.applying = applying  # write also marks the scene applied
+        self._before = {tree.as_pointer() for tree in bpy.data.node_groups}
+        self.reading = reading = scene_reader.read_scene(scene)
+        report.warnings += reading.warnings + unreadable_values(scene, reading, materials)
+        self.shadings, reasons = object_shadings(scene, objects)
+        if reasons:
+            report.warnings.append("GL Lighting: lit per pixel instead of per vertex or face: "
+                                   + ", ".join(reasons))
+        self.term_passes = scene.gl_lighting.term_passes
+        per_vertex = sorted(o.name for o in objects if self.shadings[o.name_full] != "PHONG")
+        if self.term_passes and per_vertex:
+            report.warnings.append("Term passes are written by objects lit per pixel only, "
+                                   "not by " + ", ".join(f"'{name}'" for name in per_vertex))
+        self.cache: dict[str, bpy.types.NodeTree] = {}
+        self.planned = plan(scene, reading, materials, objects, self.shadings)
+        self.features = {name: f for name, (f, _) in self.planned.items()}
+        self.users = _users(objects)
+        self.shared = with_users_elsewhere(materials, objects)
+        self.models: dict[object, bpy.types.NodeTree] = {}
+        self.vertex_models: dict[tuple[MaterialFeatures, str], bpy.types.NodeTree] = {}
+        self.attribute_group: bpy.types.NodeTree | None = None
+        self.material_groups: list[tuple[bpy.types.Material, bpy.types.NodeTree | None,
+                                         bpy.types.NodeTree | None]] = []
+        self.object_groups: list[tuple[bpy.types.Object, bpy.types.NodeTree | None]] = []
+        self.done = 0
+
+    @property
+    def total(self) -> int:
+        return len(self.materials) + len(self.objects)
+
+    @property
+    def next_name(self) -> str:
+        if self.done >= self.total:
+            return ""
+        if self.done < len(self.materials):
+            return self.materials[self.done].name
+        return self.objects[self.done - len(self.materials)].name
+
+    def step(self) -> bool:
+        """Build the groups of the next material, then of the next object; False once all
+        are built."""
+        if self.done == self.total:
+            return False
+        if self.done < len(self.materials):
+            self._material_step(self.materials[self.done])
+        else:
+            self._object_step(self.objects[self.done - len(self.materials)])
+        self.done += 1
+        return self.done < self.total
+
+    def _material_step(self, material: bpy.types.Material) -> None:
+        modes = {self.shadings[o.name_full] for o in self.users.get(material.name_full, [])}
         model = None
         if "PHONG" in modes:
-            key = planned[material.name_full]
-            if key not in models:
-                material_features, dropped = key
-                slots = [i for i in range(len(reading.sources)) if i not in dropped]
-                kept = [reading.sources[i] for i in slots]
-                lit = replace(reading.features, lights=tuple(s.features for s in kept))
-                if term_passes and len(kept) > TERM_PASS_LIGHTS:
-                    report.warnings.append(
-                        f"'{material.name}': {len(kept)} lights with term passes on: Cycles "
-                        f"may run out of shader stack above {TERM_PASS_LIGHTS} (measured: 40 "
-                        "overflow) and render the material wrong; turn the passes off, or "
-                        "raise the tolerance so that culling drops lights")
-                models[key] = build_model_group(scene, lit, material_features, kept, cache,
-                                                slots, term_passes)
-            model = models[key]
+            key = self.planned[material.name_full]
+            if key not in self.models:
+                self.models[key] = self._model_group(material, *key)
+            model = self.models[key]
         vertex = None
         if modes - {"PHONG"}:
-            attribute_group = attribute_group or build_attribute_group(
-                reading.features.two_sided)
-            vertex = attribute_group
-        material_tree.apply(material, scene, model, vertex, material.name_full in shared)
-    vertex_models: dict[tuple[MaterialFeatures, str], bpy.types.NodeTree] = {}
+            self.attribute_group = self.attribute_group or build_attribute_group(
+                self.reading.features.two_sided)
+            vertex = self.attribute_group
+        self.material_groups.append((material, model, vertex))
 
-    def vertex_model(material_features: MaterialFeatures, shading) -> bpy.types.NodeTree:
+    def _model_group(self, material: bpy.types.Material, material_features: MaterialFeatures,
+                     dropped: frozenset[int]) -> bpy.types.NodeTree:
+        sources = self.reading.sources
+        slots = [i for i in range(len(sources)) if i not in dropped]
+        kept = [sources[i] for i in slots]
+        lit = replace(self.reading.features, lights=tuple(s.features for s in kept))
+        if self.term_passes and len(kept) > TERM_PASS_LIGHTS:
+            self.report.warnings.append(
+                f"'{material.name}': {len(kept)} lights with term passes on: Cycles may run "
+                f"out of shader stack above {TERM_PASS_LIGHTS} (measured: 40 overflow) and "
+                "render the material wrong; turn the passes off, or raise the tolerance so "
+                "that culling drops lights")
+        return build_model_group(self.scene, lit, material_features, kept, self.cache, slots,
+                                 self.term_passes)
+
+    def _vertex_model(self, material_features: MaterialFeatures, shading
+                      ) -> bpy.types.NodeTree:
         key = (material_features, shading)
-        if key not in vertex_models:
-            vertex_models[key] = build_vertex_model(
-                scene, reading.features, material_features, reading.sources, shading, cache)
-        return vertex_models[key]
+        if key not in self.vertex_models:
+            self.vertex_models[key] = build_vertex_model(
+                self.scene, self.reading.features, material_features, self.reading.sources,
+                shading, self.cache)
+        return self.vertex_models[key]
 
-    for obj in objects:
-        shading = shadings[obj.name_full]
-        obj[OBJECT_FLAG] = 1.0
+    def _object_step(self, obj: bpy.types.Object) -> None:
+        shading = self.shadings[obj.name_full]
         if shading == "PHONG":
-            vertex_shading.remove_modifier(obj)
-            continue
+            self.object_groups.append((obj, None))
+            return
         # Slots without an editable material light with GL's default material.
-        slots = [(m, vertex_model(features[m.name_full], shading))
+        features = self.features
+        slots = [(m, self._vertex_model(features[m.name_full], shading))
                  if m is not None and m.name_full in features
-                 else (None, vertex_model(scene_reader.default_material_features(), shading))
+                 else (None, self._vertex_model(scene_reader.default_material_features(),
+                                                shading))
                  for m in (slot.material for slot in obj.material_slots)]
         key = repr([(m.name_full if m else None, group_sockets.final_name(g))
                     for m, g in slots])
-        if key not in cache:
-            cache[key] = build_object_group(slots, shading, reading.features.two_sided)
-        vertex_shading.ensure_modifier(obj, cache[key])
-    report.materials += [m.name for m in materials]
+        if key not in self.cache:
+            self.cache[key] = build_object_group(slots, shading,
+                                                 self.reading.features.two_sided)
+        self.object_groups.append((obj, self.cache[key]))
+
+    def cancel(self) -> None:
+        """Remove every group the steps made: the fresh copies and the new ones."""
+        group_sockets.abandon_rebuilds()
+        bpy.data.batch_remove([tree for tree in bpy.data.node_groups
+                               if tree.as_pointer() not in self._before
+                               and group_sockets.is_generated(tree)])
+
+    def write(self) -> Report:
+        """Build what is left, then give the materials and objects their groups."""
+        try:
+            while self.step():
+                pass
+            _ensure_values(self.scene, self.reading)
+            for material, model, vertex in self.material_groups:
+                material_tree.apply(material, self.scene, model, vertex,
+                                    material.name_full in self.shared)
+            for obj, group in self.object_groups:
+                obj[OBJECT_FLAG] = 1.0
+                if group is None:
+                    vertex_shading.remove_modifier(obj)
+                else:
+                    vertex_shading.ensure_modifier(obj, group)
+        except BaseException:
+            group_sockets.abandon_rebuilds()
+            raise
+        self.report.materials += [m.name for m in self.materials]
+        group_sockets.finish_rebuilds()
+        remove_unused_groups()
+        passes.update(self.scene, applied=True)
+        if self.applying:
+            eevee_normals.turn_on(self.scene)
+            self.scene.gl_lighting.is_applied = True
+        return self.report
 
 
-def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None) -> Report:
-    """Give the objects (default: every object of the scene) the GL look; objects that have
-    it already keep it (Apply to Selected adds to them)."""
+def start_apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None
+                ) -> Build:
+    """The pass that gives the objects (default: every object of the scene) the GL look;
+    objects that have it already keep it (Apply to Selected adds to them)."""
     report = Report()
     candidates = scene_reader.scene_objects(scene) if objects is None else objects
     materials, lit = _collect(scene, candidates, report)
@@ -376,11 +447,16 @@ def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = N
     earlier_materials, earlier = applied_objects(scene)
     materials += [m for m in earlier_materials if m not in materials]
     lit_pointers = {o.as_pointer() for o in lit}
-    _build(scene, materials, lit + [o for o in earlier if o.as_pointer() not in lit_pointers],
-           report)
-    eevee_normals.turn_on(scene)
-    scene.gl_lighting.is_applied = True
-    return report
+    return Build(scene, materials,
+                 lit + [o for o in earlier if o.as_pointer() not in lit_pointers], report,
+                 applying=True)
+
+
+def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None,
+          progress: stepped.Progress | None = None) -> Report:
+    """Give the objects (default: every object of the scene) the GL look (see
+    :func:`start_apply`); ``progress`` as for ``stepped.run``."""
+    return stepped.run(start_apply(scene, objects), progress)  # type: ignore[return-value]
 
 
 def _note_other_scenes(scene: bpy.types.Scene, objects: list[bpy.types.Object],
@@ -426,11 +502,10 @@ def applied_materials(scene: bpy.types.Scene) -> list[bpy.types.Material]:
 def update(scene: bpy.types.Scene) -> Report:
     """Rebuild the GL trees of the scene's applied materials in place (lights or features
     changed)."""
-    report = Report()
     materials, objects = applied_objects(scene)
-    if materials:
-        _build(scene, materials, objects, report)
-    return report
+    if not materials:
+        return Report()
+    return stepped.run(Build(scene, materials, objects, Report()))  # type: ignore[return-value]
 
 
 def _left_behind(scene: bpy.types.Scene) -> tuple[list[bpy.types.Material],

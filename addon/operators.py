@@ -5,7 +5,7 @@ from __future__ import annotations
 import bpy
 
 from ..node_groups.equation.parameters import SHADING_MODES
-from . import checks, look, sync
+from . import checks, look, stepped, sync
 from .reporting import send_notes
 
 
@@ -14,7 +14,7 @@ def _report(operator: bpy.types.Operator, report: look.Report, verb: str) -> Non
     operator.report({"INFO"}, report.summary(verb))
 
 
-class GL_LIGHTING_OT_apply(bpy.types.Operator):
+class GL_LIGHTING_OT_apply(stepped.SteppedOperator, bpy.types.Operator):
     """Give the scene's mesh objects the OpenGL fixed-function look (updates in place when
     already applied)"""
 
@@ -26,15 +26,28 @@ class GL_LIGHTING_OT_apply(bpy.types.Operator):
         name="Selected Only", default=False,
         description="Only the selected objects (their materials change for every user)")
 
+    refused = look.LookError
+    what = "Apply"
+
+    def _objects(self, context: bpy.types.Context) -> list[bpy.types.Object] | None:
+        return list(context.selected_objects) if self.selected_only else None
+
     def execute(self, context: bpy.types.Context) -> set[str]:
-        scene = context.scene
-        objects = context.selected_objects if self.selected_only else None
         try:
-            report = look.apply(scene, objects)
+            report = look.apply(context.scene, self._objects(context),
+                                stepped.progress_reporter(context, "GL apply"))
         except look.LookError as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
-        sync.remember(scene)
+        finally:
+            context.window_manager.progress_end()
+        return self._finish(context, report)
+
+    def _job_for(self, context: bpy.types.Context) -> look.Build:
+        return look.start_apply(context.scene, self._objects(context))
+
+    def _finish(self, context: bpy.types.Context, report: look.Report) -> set[str]:
+        sync.remember(context.scene)
         _report(self, report, "applied to")
         return {"FINISHED"}
 

@@ -1,8 +1,8 @@
 """Get-or-create node groups by name with a declared interface (no ".001" duplicates).
 
-A group that already exists is reused: its interface is brought in line with the
-declaration (kept as-is when it matches, so group nodes in materials keep their links and
-values) and its content is rebuilt by the caller.
+A group that already exists is rebuilt into a fresh copy, which takes its place and its
+users once the pass is done (:func:`finish_rebuilds`; group nodes keep their links and
+values where the sockets keep their names and order); its content is built by the caller.
 """
 
 from __future__ import annotations
@@ -61,20 +61,6 @@ def is_generated(tree: bpy.types.NodeTree) -> bool:
     return tree.get(GENERATED_KEY) == GENERATED_MARK
 
 
-def _sockets(tree: bpy.types.NodeTree, in_out: str) -> list:
-    return [item for item in tree.interface.items_tree
-            if item.item_type == "SOCKET" and item.in_out == in_out]
-
-
-def _matches(tree: bpy.types.NodeTree, inputs: list[SocketSpec],
-             outputs: list[SocketSpec]) -> bool:
-    def signature(items) -> list[tuple[str, str]]:
-        return [(s.name, s.socket_type) for s in items]
-
-    return (signature(_sockets(tree, "INPUT")) == signature(inputs)
-            and signature(_sockets(tree, "OUTPUT")) == signature(outputs))
-
-
 def _apply_spec(item, spec: SocketSpec) -> None:
     item.description = spec.description
     if spec.default is not None and hasattr(item, "default_value"):
@@ -116,36 +102,25 @@ def ensure_group(name: str, tree_type: str, inputs: list[SocketSpec],
                  outputs: list[SocketSpec]) -> bpy.types.NodeTree:
     """The node group called ``name`` with exactly this interface, emptied of nodes.
 
-    A group in use is not emptied in place: every node edit would update all its users
-    (measured: 8× slower per node with 100 materials). A fresh, unused group is returned
-    instead, and :func:`finish_rebuilds` swaps it in for the old one under the same name."""
+    An existing group is not emptied in place: every node edit would update all its users
+    (measured: 8× slower per node with 100 materials), and a pass that is abandoned must
+    leave it as it was. A fresh group is returned instead, and :func:`finish_rebuilds` swaps
+    it in for the old one under the same name."""
     tree = bpy.data.node_groups.get(name)
     if tree is not None and (tree.bl_idname != tree_type or tree.library is not None):
         raise GroupConflict(f"'{name}' exists and is not an editable {tree_type}")
     if tree is not None and not is_generated(tree):
         raise GroupConflict(f"a node group called '{name}' exists and is not GL Lighting's: "
                             "rename it to let GL Lighting build its own")
-    if tree is not None and tree.users > 0:
-        fresh = bpy.data.node_groups.new(name, tree_type)  # a temporary ".001" name
+    fresh = bpy.data.node_groups.new(name, tree_type)  # a ".001" name while the old one exists
+    if tree is not None:
         _pending.append((tree, fresh, name))
-        tree = fresh
-    elif tree is None:
-        tree = bpy.data.node_groups.new(name, tree_type)
-    tree[GENERATED_KEY] = GENERATED_MARK
-    if not _matches(tree, inputs, outputs):
-        tree.interface.clear()
-        for in_out, specs in (("OUTPUT", outputs), ("INPUT", inputs)):
-            for spec in specs:
-                tree.interface.new_socket(spec.name, in_out=in_out,
-                                          socket_type=spec.socket_type)
-    for in_out, specs in (("INPUT", inputs), ("OUTPUT", outputs)):
-        for item, spec in zip(_sockets(tree, in_out), specs, strict=True):
-            _apply_spec(item, spec)
-    if tree.animation_data is not None:
-        tree.animation_data_clear()
-    tree.pop(SIGNATURE_KEY, None)
-    tree.nodes.clear()
-    return tree
+    fresh[GENERATED_KEY] = GENERATED_MARK
+    for in_out, specs in (("OUTPUT", outputs), ("INPUT", inputs)):
+        for spec in specs:
+            _apply_spec(fresh.interface.new_socket(spec.name, in_out=in_out,
+                                                   socket_type=spec.socket_type), spec)
+    return fresh
 
 
 def final_name(tree: bpy.types.NodeTree) -> str:
