@@ -22,10 +22,12 @@ pytestmark = pytest.mark.blender
 KINDS = ("POINT", "SPOT", "SUN")
 
 
-def _many_light_scene(count: int, shading: str = "PHONG") -> GLScene:
+def _many_light_scene(count: int, shading: str = "PHONG", bad: bool = False) -> GLScene:
     """One shiny ball under ``count`` lights spread over the camera's half of the sky, every
     one with specular, the point and spot lights with all three attenuation terms, the spots
-    aimed at the ball with a cone wide enough to reach all of it."""
+    aimed at the ball with a cone wide enough to reach all of it. ``bad``: every 10th light
+    black, every 10th point or spot (another one) with all its attenuation coefficients 0
+    (a zero denominator: att = 0, as Blender divides by 0)."""
     s = GLScene(40, 30)
     s.scene.gl_lighting.shading = shading
     s.camera((0.0, -6.0, 0.0), lens=60.0)
@@ -41,11 +43,16 @@ def _many_light_scene(count: int, shading: str = "PHONG") -> GLScene:
         where = (5.0 * r * math.cos(golden * i), 5.0 * y - 1.0, 5.0 * r * math.sin(golden * i))
         color = (level, level * (0.5 + 0.5 * (i % 2)), level * (0.3 + 0.7 * (i % 3 == 0)))
         kind = KINDS[i % len(KINDS)]
-        values = dict(ambient=(0.1 * level,) * 3, diffuse=color, specular=color)
+        if bad and i % 10 == 3:
+            color = (0.0, 0.0, 0.0)
+        values = dict(ambient=(0.1 * level,) * 3 if color != (0.0, 0.0, 0.0) else color,
+                      diffuse=color, specular=color)
         if kind == "SUN":
             s.light("SUN", toward=where, **values)
         else:
             attenuation = dict(constant=0.5, linear=0.05, quadratic=0.01)
+            if bad and i % 10 == 7:
+                attenuation = dict(constant=0.0, linear=0.0, quadratic=0.0)
             if kind == "SPOT":
                 s.light("SPOT", where, target=(0.0, 0.0, 0.0), cutoff_deg=30.0,
                         spot_exponent=2.0, **values, **attenuation)
@@ -82,3 +89,22 @@ def test_many_lights_gouraud_corners_exact(gl, count):
     print(f"{count} lights, Gouraud: max abs error at the corners {error:.3g}")
     assert error <= 1e-5
     assert np.ptp(expected, axis=0).max() > 0.1  # the corners differ
+
+
+def test_128_lights_with_an_area_light_black_lights_and_zero_attenuation(gl, capfd):
+    """The issue's bad input: among 128 lights an AREA light (no GL counterpart: left out,
+    named in a warning), black lights and zero attenuation denominators. Apply finishes,
+    per vertex the colours are the reference's (which has no area light), and per pixel the
+    render is finite and the reference's."""
+    s = _many_light_scene(127, shading="GOURAUD", bad=True)
+    panel = bpy.data.objects.new("Panel", bpy.data.lights.new("Panel", "AREA"))
+    s.scene.collection.objects.link(panel)
+    capfd.readouterr()
+    s.apply()
+    out = capfd.readouterr().out
+    assert "'Panel'" in out and "area" in out.lower(), out
+    got, expected = corner_reference(s, bpy.data.objects["Ball"], "Ball")
+    assert np.abs(got - expected).max() <= 1e-5
+    s.scene.gl_lighting.shading = "PHONG"
+    comparison = s.compare(s.render())  # fails on Cycles' "out of SVM stack space"
+    comparison.assert_matches(tolerance=1e-4, min_pixels=150)

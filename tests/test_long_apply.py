@@ -1,0 +1,131 @@
+"""Long Apply: it shows progress, Esc cancels it with the file left exactly as it was, and
+10,000 objects apply without a traceback.
+
+Blender runs modal operators only with an event loop, which background mode lacks: the
+Apply operator's modal methods run here on a plain object, fed TIMER and ESC events.
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import bpy
+import pytest
+import tree_dump as td
+
+pytestmark = pytest.mark.blender
+
+
+class FakeModal:
+    """GL_LIGHTING_OT_apply's modal methods on a plain object, with its job started."""
+
+    def __init__(self, gl, scene: bpy.types.Scene) -> None:
+        cls = bpy.types.GL_LIGHTING_OT_apply
+        self._timer, self.what = None, cls.what
+        self._job = gl.addon.look.start_apply(scene)
+        self.reports: list[tuple[set, str]] = []
+        for name in ("modal", "cancel", "_stop", "_finish"):
+            setattr(self, name, getattr(cls, name).__get__(self))
+
+    def report(self, kind: set, text: str) -> None:
+        self.reports.append((kind, text))
+
+
+def _snapshot() -> dict:
+    td.settle()
+    return {"file": td.dump_file(), "values": td.dump_values(),
+            "applied": [s.gl_lighting.is_applied for s in bpy.data.scenes]}
+
+
+def _scene(lights: int = 3) -> bpy.types.Scene:
+    """Two materials on four objects, two of them lit per vertex, under ``lights`` lights."""
+    scene = td.basic_scene()
+    materials = [td.new_material(f"M{i}") for i in range(2)]
+    for i in range(4):
+        obj = td.add_mesh_object(f"Object{i}", materials[i % 2], location=(i - 1.5, 0, 0))
+        if i >= 2:
+            obj.gl_lighting.shading = "GOURAUD"
+    for i in range(1, lights):
+        td.add_light(scene, f"Lamp{i}", ("SPOT", "SUN", "POINT")[i % 3], (i, -4.0, 2.0))
+    return scene
+
+
+def _run_modal(operator: FakeModal, esc_after: int | None) -> list[set[str]]:
+    context = SimpleNamespace(window_manager=bpy.context.window_manager,
+                              scene=bpy.context.scene)
+    results, ticks = [], 0
+    while not results or results[-1] == {"RUNNING_MODAL"}:
+        event = "ESC" if ticks == esc_after else "TIMER"
+        results.append(operator.modal(context, SimpleNamespace(type=event, value="PRESS")))
+        ticks += 1
+    return results
+
+
+@pytest.mark.parametrize("reapply", [False, True], ids=["first", "after_a_light_added"])
+def test_esc_leaves_the_file_as_it_was(gl, monkeypatch, reapply):
+    monkeypatch.setattr(gl.addon.stepped, "TICK_SECONDS", 0.0)  # one step per tick
+    scene = _scene()
+    if reapply:
+        assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+        monkeypatch.setattr(gl.addon.sync, "_busy", True)  # no live rebuild: Apply's to do
+        td.add_light(scene, "Late", "SPOT", (0.0, -5.0, 1.0))  # every model is rebuilt
+    before = _snapshot()
+    operator = FakeModal(gl, scene)
+    job = operator._job
+    steps = job.total
+    assert steps == 6  # two materials, four objects
+    results = _run_modal(operator, esc_after=steps - 1)  # the last object's step is left
+    assert results[-1] == {"CANCELLED"} and job.done == steps - 1
+    assert any("cancelled" in text for _, text in operator.reports)
+    assert operator._job is None
+    td.assert_same(before, _snapshot(), "the file after Esc")
+    # The steps had built groups (so the cancel took something away): run to the end.
+    operator = FakeModal(gl, scene)
+    assert _run_modal(operator, esc_after=None)[-1] == {"FINISHED"}
+    assert td.diff(before["file"], _snapshot()["file"])
+
+
+def test_ctrl_c_in_a_script_leaves_the_file_as_it_was(gl):
+    """``look.apply``'s progress callback is where a script (or Ctrl-C) stops it."""
+    scene = _scene()
+    before = _snapshot()
+    seen = []
+
+    def interrupt(done: int, total: int, name: str) -> None:
+        seen.append((done, total, name))
+        if done == 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        gl.addon.look.apply(scene, progress=interrupt)
+    assert [(done, total) for done, total, _ in seen] == [(0, 6), (1, 6), (2, 6), (3, 6)]
+    names = [name for _, _, name in seen]  # the materials' steps, then the objects'
+    assert sorted(names[:2]) == ["M0", "M1"] and names[2].startswith("Object")
+    td.assert_same(before, _snapshot(), "the file after Ctrl-C")
+
+
+def test_ten_thousand_objects_apply_with_progress(gl, capfd):
+    """10,000 objects (four meshes, two materials each): Apply finishes, prints its
+    progress in the background, re-apply and revert work."""
+    scene = td.basic_scene()
+    materials = [td.new_material(f"M{i}") for i in range(8)]
+    meshes = [td.grid_mesh(f"Quad{i}") for i in range(4)]
+    for i, mesh in enumerate(meshes):
+        mesh.materials.append(materials[2 * i])
+        mesh.materials.append(materials[2 * i + 1])
+    collection = scene.collection
+    for i in range(10_000):
+        obj = bpy.data.objects.new(f"O{i:05d}", meshes[i % 4])
+        obj.location = (i % 100, 0.0, i // 100)
+        collection.objects.link(obj)
+    capfd.readouterr()
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    out = capfd.readouterr().out
+    lines = [line for line in out.splitlines() if line.startswith("GL apply: ")]
+    assert lines[0].startswith("GL apply: 0/10008 M") and lines[-1] == "GL apply: 10008/10008 done"
+    assert 100 <= len(lines) <= 102  # a line per percent
+    assert "applied to 8 material(s) on 10000 object(s)" in out
+    assert all(m.gl_lighting.node_count > 0 for m in materials)
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    assert bpy.ops.gl_lighting.revert() == {"FINISHED"}
+    assert not any(g.name.startswith("GL ") for g in bpy.data.node_groups)
