@@ -183,6 +183,25 @@ def render_pixel_centres(scene: bpy.types.Scene, path: Path) -> CentreRender:
     return CentreRender(_pass(channels, "Combined", "RGB"), channels[index[0]])
 
 
+# EEVEE against Cycles or the reference, on interior pixels: one 8-bit display step at most,
+# p99.9 half of it (EEVEE's half-float film steps by 2^-11 at 0.5–1; its normals, with High
+# Quality Normals, agree with Cycles' to 3e-5, which a shininess exponent amplifies).
+EEVEE_P999, EEVEE_MAX = 2e-3, 4e-3
+
+
+def interior(index: np.ndarray) -> np.ndarray:
+    """Pixels of an object (index > 0) whose 3×3 neighbourhood is that object alone."""
+    h, w = index.shape
+    centre = index[1:-1, 1:-1]
+    same = centre > 0
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            same &= index[1 + dy:h - 1 + dy, 1 + dx:w - 1 + dx] == centre
+    out = np.zeros_like(index, dtype=bool)
+    out[1:-1, 1:-1] = same
+    return out
+
+
 def render_eevee(scene: bpy.types.Scene, path: Path) -> np.ndarray:
     """EEVEE at one sample (the pixel centre) with the smallest filter: (H, W, 3)."""
     scene.render.engine = EEVEE

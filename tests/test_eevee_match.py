@@ -12,12 +12,13 @@ import bpy
 import exact_render
 import numpy as np
 import pytest
+from exact_render import interior
 from scenes import GLScene
 
 pytestmark = [pytest.mark.blender, pytest.mark.slow]
 
 W, H = 96, 72
-P999, MAX = 2e-3, 4e-3
+P999, MAX = exact_render.EEVEE_P999, exact_render.EEVEE_MAX
 
 
 def _ball(s: GLScene) -> None:
@@ -63,19 +64,6 @@ def _orthographic(s: GLScene) -> None:
 
 
 SCENES = {"ball": _ball, "emerald": _emerald, "orthographic": _orthographic}
-
-
-def interior(index: np.ndarray) -> np.ndarray:
-    """Pixels of an object (index > 0) whose 3×3 neighbourhood is that object alone."""
-    h, w = index.shape
-    centre = index[1:-1, 1:-1]
-    same = centre > 0
-    for dy in (-1, 0, 1):
-        for dx in (-1, 0, 1):
-            same &= index[1 + dy:h - 1 + dy, 1 + dx:w - 1 + dx] == centre
-    out = np.zeros_like(index, dtype=bool)
-    out[1:-1, 1:-1] = same
-    return out
 
 
 @pytest.mark.parametrize("name", SCENES)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 import bpy
+import exact_render
 import numpy as np
 import pytest
 from pass_reference import corner_reference
@@ -108,3 +109,25 @@ def test_128_lights_with_an_area_light_black_lights_and_zero_attenuation(gl, cap
     s.scene.gl_lighting.shading = "PHONG"
     comparison = s.compare(s.render())  # fails on Cycles' "out of SVM stack space"
     comparison.assert_matches(tolerance=1e-4, min_pixels=150)
+
+
+@pytest.mark.eevee
+def test_128_lights_in_eevee_match_the_reference(gl, tmp_path):
+    """EEVEE renders the 128-light ball as the float64 reference has it, on interior pixels
+    (away from the silhouette, which EEVEE's one sample does not place where Cycles' does),
+    within EEVEE's precision (``exact_render.EEVEE_P999`` / ``EEVEE_MAX``). Marked ``eevee``
+    (deselected by default): compiling the 128 lights on software OpenGL takes about a
+    minute (``./dev.sh test tests/test_many_lights.py -m eevee`` runs it)."""
+    s = _many_light_scene(128)
+    s.apply()
+    comparison = s.compare(s.render())  # Cycles: the passes at the pixel centres
+    comparison.assert_matches(tolerance=1e-4, min_pixels=150)
+    eevee = exact_render.render_eevee(s.scene, tmp_path / "eevee.exr")
+    inner = exact_render.interior(comparison.render.covered.astype(int)) & comparison.compared
+    assert inner.sum() > 150, inner.sum()
+    error = np.abs(eevee[inner] - comparison.expected[inner]).max(axis=-1)
+    p999, worst = np.percentile(error, 99.9), error.max()
+    print(f"128 lights, EEVEE vs the reference, Blender {bpy.app.version_string}: "
+          f"{int(inner.sum())} interior pixels, median {np.median(error):.2g}, "
+          f"p99.9 {p999:.2g}, max {worst:.2g}")
+    assert p999 <= exact_render.EEVEE_P999 and worst <= exact_render.EEVEE_MAX
