@@ -9,6 +9,7 @@ from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
 LIGHT_COUNTS = (1, 2, 4, 8, 16, 32)
+EEVEE_COUNTS = (1, 8, 32, 64, 128)  # EEVEE compiles each light count once: fewer, further
 TOLERANCES = (0.0, 1 / 4096, 1 / 1024, 1 / 256)
 SECTIONS = ("nodes", "render", "lights", "eevee", "prune", "vertex", "apply", "tolerance",
             "scaling")
@@ -25,7 +26,7 @@ class Config:
     quick: bool = False
     eevee: bool = True
     light_counts: tuple[int, ...] = LIGHT_COUNTS
-    eevee_counts: tuple[int, ...] = LIGHT_COUNTS
+    eevee_counts: tuple[int, ...] = EEVEE_COUNTS
     vertices: int = 1_000_000
     apply_objects: int = 1000
     apply_materials: int = 100
