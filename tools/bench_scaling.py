@@ -38,7 +38,7 @@ def scaling(objects: int, materials: int, lights: int) -> Json:
     import bpy
 
     from tools import bench_scenes
-    from tools.benchmark import set_cycles
+    from bench_measure import set_cycles
 
     scene = bench_scenes.reset()
     bench_scenes.many_objects(scene, objects, materials, lights)
