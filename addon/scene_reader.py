@@ -58,8 +58,11 @@ FULL_MATERIAL = MaterialFeatures(emission=True, ambient=True, diffuse=True, spec
 def light_features(light: bpy.types.Light, mode: str) -> LightFeatures:
     gl_type = GL_TYPES[light.type]
     if mode == "PHYSICAL":
-        lit = (light.energy > 0.0 and any(light.color)) or _native_live(light, "energy",
-                                                                         "color")
+        # A negative power gives a negative GL colour, which subtracts as Cycles does: GL
+        # does not clamp light colours (glLight: "Neither integer nor floating-point values
+        # are clamped"; §2.12.1 gives colour components the range (−∞, +∞)).
+        lit = (light.energy != 0.0 and any(light.color)) or _native_live(light, "energy",
+                                                                          "color")
         return LightFeatures(gl_type, ambient=False, diffuse=lit, specular=lit,
                              attenuation=None if gl_type == "SUN" else (False, False, True),
                              cone=gl_type == "SPOT", spot_exponent=False)
@@ -153,9 +156,6 @@ def read_scene(scene: bpy.types.Scene) -> SceneReading:
         mode = light.gl_lighting.mode
         if mode == "PHYSICAL" and light.energy == 0.0:
             warnings.append(f"'{obj.name}' has zero power: it adds nothing")
-        if mode == "PHYSICAL" and light.energy < 0.0:
-            warnings.append(f"'{obj.name}' has negative power: Cycles takes its light away, "
-                            "the GL look leaves it out (GL lights only add)")
         if mode == "PHYSICAL" and getattr(light, "use_temperature", False):
             warnings.append(f"'{obj.name}': Physical mode uses the light's Color, not its "
                             "colour temperature")

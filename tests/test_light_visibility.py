@@ -153,19 +153,17 @@ def test_keyed_hide_render_follows_the_frame(gl, hidden_first):
         lambert.assert_same_image(exact_render.render_animation_frame(scene, frame), expected)
 
 
-def test_negative_power_is_left_out_with_a_warning(gl, capfd):
-    """Cycles subtracts a light of negative power; GL lights only add: the look leaves it
-    out (the picture Cycles gives without it) and says so."""
+def test_negative_power_subtracts_as_in_cycles(gl, capfd):
+    """Cycles takes a light of negative power away; GL does not clamp light colours, so the
+    look's negative colour subtracts the same, with no warning. Alone: one Cycles sample
+    picks among lights by the size of their light, so beside a positive light its
+    negative one is exact only on average."""
     scene, probe = _scene()
-    probe.data.energy = 0.0
-    without = exact_render.render(scene)
+    bpy.data.objects.remove(bpy.data.objects["Key"])
     probe.data.energy = -300.0
     capfd.readouterr()
-    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
-    assert "'Probe' has negative power" in capfd.readouterr().out
-    lambert.assert_same_image(exact_render.render(scene), without)
-    scene.gl_lighting.shading = "GOURAUD"
-    lambert.assert_same_image(exact_render.render(scene), without)
+    _judge(scene, probe, True)
+    assert "negative power" not in capfd.readouterr().out
 
 
 def test_what_the_look_cannot_follow_is_named_once(gl, capfd):
