@@ -89,7 +89,7 @@ def light_facts(source: LightSource) -> LightFacts:
             "constant_attenuation", "linear_attenuation", "quadratic_attenuation"))
         exponent = storage.get_value(light, _LIGHT["spot_exponent"])
     return LightFacts(colors, None if light.type == "SUN" else k, exponent,  # type: ignore[arg-type]
-                      _animated(source.object) or _animated(light))
+                      any(map(_animated, (source.object, light, *source.instancers))))
 
 
 def _attenuation_max(facts: LightFacts, distance: float) -> float:
@@ -109,11 +109,12 @@ def _spot_max(source: LightSource, facts: LightFacts, center: Vector, radius: fl
     light = source.object.data
     if light.type != "SPOT":
         return 1.0
-    to_center = center - source.object.matrix_world.translation
+    matrix = source.matrix_world
+    to_center = center - matrix.translation
     distance = to_center.length
     if distance <= radius:
         return 1.0
-    spot_direction = -(source.object.matrix_world.to_3x3() @ Vector((0.0, 0.0, 1.0)))
+    spot_direction = -(matrix.to_3x3() @ Vector((0.0, 0.0, 1.0)))
     if spot_direction.length == 0.0:
         return 1.0
     cos_center = max(-1.0, min(1.0, to_center.dot(spot_direction.normalized()) / distance))
@@ -132,7 +133,7 @@ def contribution_bound(source: LightSource, facts: LightFacts, colors: list,
     spot = _spot_max(source, facts, center, radius)
     if spot == 0.0:
         return 0.0
-    nearest = max((center - source.object.matrix_world.translation).length - radius, 0.0)
+    nearest = max((center - source.matrix_world.translation).length - radius, 0.0)
     att = _attenuation_max(facts, nearest)
     if att == 0.0:
         return 0.0

@@ -177,8 +177,7 @@ def _nearest(depsgraph: bpy.types.Depsgraph, obj: bpy.types.Object, location: Ve
 def _light_values(source: LightSource) -> dict[str, object]:
     """Every light field of :data:`model.LIGHT_FIELDS`, as the light's source group drives
     it (``node_groups/sources.py``)."""
-    obj, light = source.object, source.object.data
-    matrix = obj.matrix_world
+    light, matrix = source.object.data, source.matrix_world
     axis = Vector(matrix.col[2][:3])
     facts = culling.light_facts(source)
     ambient, diffuse, specular = facts.colors
@@ -269,7 +268,7 @@ def inspect(context: bpy.types.Context, obj: bpy.types.Object | None,
             kept.append(light)
         distance = parts.get("distance")
         lights.append(LightInspection(
-            name=source.object.name, type=source.features.type,
+            name=source.name, type=source.features.type,
             distance=None if distance is None else float(distance[0]),
             att=float(parts["attenuation"][0]), spot=float(parts["spot"][0]),
             n_dot_l=float(parts["n_dot_l"][0]), cosine=float(parts["cosine"][0]),

@@ -125,11 +125,31 @@ def gl_light_objects(scene: bpy.types.Scene) -> list[bpy.types.Object]:
                    and light_visibility(scene, o) is not None), key=lambda o: o.name)
 
 
-def _instanced_lights(scene: bpy.types.Scene) -> list[bpy.types.Object]:
-    instanced = {o.as_pointer(): o for o in scene_objects(scene) if o.type == "LIGHT"}
-    for obj in scene.objects:
-        instanced.pop(obj.as_pointer(), None)
-    return sorted(instanced.values(), key=lambda o: o.name)
+_MAX_INSTANCE_DEPTH = 8  # Blender's own limit of nested instancing (MAX_DUPLI_RECUR)
+
+
+def instanced_lights(scene: bpy.types.Scene
+                     ) -> list[tuple[bpy.types.Object, tuple[bpy.types.Object, ...]]]:
+    """(light, the Empties it is seen through, outermost first) for every light the scene
+    shows through collection instances that may render (the outermost Empty's collections,
+    and every Empty's and the light's ``hide_render``, as for a light of the scene), one
+    per instance, in a stable order."""
+    found = []
+
+    def visit(collection: bpy.types.Collection, chain: tuple[bpy.types.Object, ...]) -> None:
+        for obj in collection.all_objects:
+            if obj.type == "LIGHT" and _may_be_on(obj, "hide_render", not obj.hide_render):
+                found.append((obj, chain))
+            elif (obj.instance_type == "COLLECTION" and obj.instance_collection is not None
+                  and len(chain) < _MAX_INSTANCE_DEPTH
+                  and _may_be_on(obj, "hide_render", not obj.hide_render)):
+                visit(obj.instance_collection, (*chain, obj))
+
+    for top in scene.objects:
+        if (top.instance_type == "COLLECTION" and top.instance_collection is not None
+                and light_visibility(scene, top) is not None):
+            visit(top.instance_collection, (top,))
+    return sorted(found, key=lambda light: [o.name for o in (*light[1], light[0])])
 
 
 def _linked(obj: bpy.types.Object) -> bool:
@@ -141,10 +161,10 @@ def _linked(obj: bpy.types.Object) -> bool:
 def read_scene(scene: bpy.types.Scene) -> SceneReading:
     settings = scene.gl_lighting
     sources, warnings = [], []
-    for obj in _instanced_lights(scene):
-        warnings.append(f"'{obj.name}' lights only through a collection instance, which GL "
-                        "Lighting does not follow: it is left out")
-    for obj in gl_light_objects(scene):
+    lights = [(obj, light_visibility(scene, obj), ()) for obj in gl_light_objects(scene)]
+    lights += [(obj, light_visibility(scene, chain[0]), chain)
+               for obj, chain in instanced_lights(scene)]
+    for obj, visibility, instancers in lights:
         light = obj.data
         if _linked(obj):
             warnings.append(f"'{obj.name}' uses light linking, which the GL look does not "
@@ -161,7 +181,7 @@ def read_scene(scene: bpy.types.Scene) -> SceneReading:
                             "colour temperature")
         features = (light_features(light, mode) if settings.prune
                     else full_light_features(GL_TYPES[light.type]))
-        sources.append(LightSource(obj, features, mode, light_visibility(scene, obj)))
+        sources.append(LightSource(obj, features, mode, visibility, instancers))
     if len(sources) > 8:
         warnings.append(f"{len(sources)} lights: more than GL's 8 are supported here, each "
                         "adds about 20–30 nodes to every material")
@@ -173,7 +193,7 @@ def read_scene(scene: bpy.types.Scene) -> SceneReading:
         specular_model=settings.specular_model,
         clamp=settings.clamp,
     )
-    return SceneReading(features, sources, warnings)
+    return SceneReading(features, sources, list(dict.fromkeys(warnings)))  # once per light
 
 
 def material_features(material: bpy.types.Material, prune: bool = True) -> MaterialFeatures:

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import bpy
 import numpy as np
+from mathutils import Matrix
 
 from ..node_groups.equation.model import MaterialFeatures
 from ..node_groups.equation.numpy_shading import Light
@@ -22,20 +23,20 @@ from ..node_groups.sources import LightSource
 from . import material_tree, scene_reader, storage
 
 
-def _unit_z_axis(obj: bpy.types.Object) -> np.ndarray:
-    """The object's world +Z axis, normalized as the driver does (zero stays zero)."""
-    axis = np.array(obj.matrix_world.col[2][:3], dtype=np.float64)
+def _unit_z_axis(matrix: Matrix) -> np.ndarray:
+    """A world matrix's +Z axis, normalized as the driver does (zero stays zero)."""
+    axis = np.array(matrix.col[2][:3], dtype=np.float64)
     return axis / max(float(np.sqrt(axis @ axis)), 1e-30)
 
 
 def light(source: LightSource) -> Light:
-    obj, data = source.object, source.object.data
+    data, matrix = source.object.data, source.matrix_world
     values: dict[str, object] = {}
     for name in source.features.fields():
         if name == "position":
-            values[name] = np.array(obj.matrix_world.translation, dtype=np.float64)
+            values[name] = np.array(matrix.translation, dtype=np.float64)
         elif name == "axis":
-            values[name] = _unit_z_axis(obj)
+            values[name] = _unit_z_axis(matrix)
         elif name == "cos_cutoff":
             values[name] = math.cos(data.spot_size * 0.5)
         elif source.mode == "PHYSICAL":
@@ -62,7 +63,7 @@ def view(scene: bpy.types.Scene) -> View:
     """The scene camera's view, as a render sees it (the camera must exist)."""
     camera = scene.camera
     return View(np.array(camera.matrix_world.translation, dtype=np.float64),
-                _unit_z_axis(camera))
+                _unit_z_axis(camera.matrix_world))
 
 
 def global_ambient(scene: bpy.types.Scene) -> np.ndarray:

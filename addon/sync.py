@@ -30,7 +30,7 @@ def signature(scene: bpy.types.Scene) -> object:
     shadings, _ = look.object_shadings(scene, objects)
     planned = look.plan(scene, reading, materials, objects, shadings)
     return (reading.features,
-            tuple((s.object.name, s.mode, s.visibility) for s in reading.sources),
+            tuple((s.name, s.mode, s.visibility) for s in reading.sources),
             tuple(sorted(shadings.items())), scene.gl_lighting.term_passes,
             tuple(sorted(planned.items())),
             tuple(sorted(look.with_users_elsewhere(materials, objects))),

@@ -168,7 +168,7 @@ def build_vertex_model(scene: bpy.types.Scene, scene_features: model.SceneFeatur
     inputs = _material_sockets(needed)
     name = (f"{VERTEX_PREFIX}{shading.lower()} · {len(sources)} lights · "
             + _digest((scene.name_full, scene_features, material_features,
-                       [(s.object.name_full, s.mode) for s in sources], shading)))
+                       [(s.object.name_full, s.name, s.mode) for s in sources], shading)))
     tree = ensure_group(name, GEOMETRY_TREE, inputs,
                         [SocketSpec(attribute, "color") for attribute, _ in sides])
     group_in, group_out = group_io(tree, 0.0)

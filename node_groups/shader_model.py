@@ -48,7 +48,7 @@ def model_group_name(scene: bpy.types.Scene, scene_features: model.SceneFeatures
                      sources: list[LightSource], term_passes: bool = False) -> str:
     """A stable name: the same scene, lights and features give the same group."""
     identity = repr((scene.name_full, scene_features, material_features,
-                     [s.object.name_full for s in sources], [s.mode for s in sources]))
+                     [(s.object.name_full, s.name) for s in sources], [s.mode for s in sources]))
     if term_passes:
         identity += " term passes"
     digest = hashlib.sha1(identity.encode()).hexdigest()[:6]
@@ -241,7 +241,7 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
         group = _chunk_group(scene, chunk, cache, term_passes)
         node = tree.nodes.new("ShaderNodeGroup")
         node.node_tree = group
-        node.label = ", ".join(source.object.name for source, _, _ in chunk)
+        node.label = ", ".join(source.name for source, _, _ in chunk)
         node.location = (x + 250.0 * i, 0.0)
         for socket in node.inputs:
             term = _pass_sum_term(socket.name)
@@ -325,7 +325,7 @@ def _chunk_group(scene: bpy.types.Scene, chunk: list, cache: dict[str, bpy.types
             f"L0_{n[len('light '):]}" for n in names if n.startswith("light ")}, cache)
         term = tree.nodes.new("ShaderNodeGroup")
         term.node_tree = group
-        term.label = f"{source.object.name} (term)"
+        term.label = f"{source.name} (term)"
         term.location = (250.0 * i, -300.0)
         for socket_name in names:
             if socket_name.startswith("light "):

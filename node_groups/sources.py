@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import bpy
+from mathutils import Matrix
 
 from .drivers import Var, drive, drive_gl_value
 from .equation.model import LIGHT_FIELDS, LightFeatures
@@ -39,10 +40,29 @@ class LightSource:
     features: LightFeatures
     mode: Literal["CLASSIC", "PHYSICAL"] = "CLASSIC"
     visibility: Visibility = Visibility()
+    # The Empties instancing the collections it is seen through, outermost (the one in the
+    # scene) first; () for a light of the scene itself.
+    instancers: tuple[bpy.types.Object, ...] = ()
+
+    @property
+    def name(self) -> str:
+        """The light's name; an instance's also names the Empties it is seen through."""
+        return " in ".join([self.object.name, *(e.name for e in reversed(self.instancers))])
+
+    @property
+    def matrix_world(self) -> Matrix:
+        """Where the light renders. Blender places a collection instance at its Empty's
+        matrix times a translation by minus the collection's ``instance_offset``, level by
+        level, then the light's own matrix (``object_dupli.cc``)."""
+        matrix = Matrix.Identity(4)
+        for empty in self.instancers:
+            matrix = matrix @ empty.matrix_world @ Matrix.Translation(
+                -empty.instance_collection.instance_offset)
+        return matrix @ self.object.matrix_world
 
 
-def light_group_name(obj: bpy.types.Object, tree_type: str = SHADER_TREE) -> str:
-    return fit_name(LIGHT_PREFIX, obj.name, _KIND_SUFFIX[tree_type])
+def light_group_name(source: LightSource, tree_type: str = SHADER_TREE) -> str:
+    return fit_name(LIGHT_PREFIX, source.name, _KIND_SUFFIX[tree_type])
 
 
 def scene_group_name(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> str:
@@ -84,7 +104,7 @@ def _color_driver(source: LightSource, field: str, node: bpy.types.Node) -> None
     makes GL's diffuse term equal Cycles' direct Lambert lighting (PHYSICAL, converted by
     ``equation.physical``); either times whether the light renders (``visibility.factor``)."""
     light = source.object.data
-    renders = factor(source.object, source.visibility, field)
+    renders = factor(source.object, source.visibility, field, source.instancers)
     for i in range(3):
         if source.mode == "PHYSICAL":
             with_exposure = hasattr(light, "exposure")  # Blender 5.0
@@ -99,12 +119,90 @@ def _color_driver(source: LightSource, field: str, node: bpy.types.Node) -> None
                            renders)
 
 
+def _drive_vector(node: bpy.types.Node, id_: bpy.types.ID, path: str) -> None:
+    """Drive a Combine XYZ with ``path[0..2]`` of ``id_``."""
+    for i in range(3):
+        drive(node.inputs[i], "default_value", -1, "v", [Var("v", id_, f"{path}[{i}]")])
+
+
+def _math(tree: bpy.types.NodeTree, operation: str, x: float, y: float) -> bpy.types.Node:
+    node = tree.nodes.new("ShaderNodeVectorMath")
+    node.operation, node.location = operation, (x, y)
+    return node
+
+
+def _rotated(tree: bpy.types.NodeTree, rows: list[bpy.types.Node], vector: bpy.types.NodeSocket,
+             x: float, y: float) -> bpy.types.NodeSocket:
+    """The 3×3 part of a matrix (its ``rows``, Combine XYZ) times ``vector``."""
+    combine = _combine(tree, y, "")
+    combine.location = (x + 200.0, y)
+    for r, row in enumerate(rows):
+        dot = _math(tree, "DOT_PRODUCT", x, y - 40.0 * r)
+        tree.links.new(row.outputs[0], dot.inputs[0])
+        tree.links.new(vector, dot.inputs[1])
+        tree.links.new(dot.outputs["Value"], combine.inputs[r])
+    return combine.outputs[0]
+
+
+def _rows(tree: bpy.types.NodeTree, empty: bpy.types.Object, x: float, y: float
+          ) -> list[bpy.types.Node]:
+    """The rows of the Empty's matrix_world 3×3 part (stored column-major: ``[c][r]``)."""
+    rows = []
+    for r in range(3):
+        row = _combine(tree, y - 40.0 * r, f"{empty.name} row {r}")
+        row.location = (x, y - 40.0 * r)
+        for c in range(3):
+            drive(row.inputs[c], "default_value", -1, "v",
+                  [Var("v", empty, f"matrix_world[{c}][{r}]")])
+        rows.append(row)
+    return rows
+
+
+def _instance_position(tree: bpy.types.NodeTree, source: LightSource,
+                       rows: list[list[bpy.types.Node]], position: bpy.types.NodeSocket,
+                       y: float) -> bpy.types.NodeSocket:
+    """``source.matrix_world``'s translation, composed level by level from the innermost
+    Empty out: p ← M·(p − offset) + t, the offset folded into the translation by its driver
+    (t − M·offset). Every input is a driven constant, so Cycles folds the chain to one
+    constant when it compiles the material (no SVM stack, no time per sample)."""
+    for level, empty in enumerate(reversed(source.instancers)):
+        x = 800.0 * level
+        placed = _rotated(tree, rows[level], position, x + 200.0, y)
+        translation = _combine(tree, y - 120.0, f"{empty.name} translation − offset")
+        translation.location = (x + 400.0, y - 120.0)
+        collection = empty.instance_collection
+        for r in range(3):
+            variables = [Var("t", empty, f"matrix_world[3][{r}]")]
+            variables += [Var(f"m{c}", empty, f"matrix_world[{c}][{r}]") for c in range(3)]
+            variables += [Var(f"o{c}", collection, f"instance_offset[{c}]") for c in range(3)]
+            drive(translation.inputs[r], "default_value", -1, "t-(m0*o0+m1*o1+m2*o2)",
+                  variables)
+        add = _math(tree, "ADD", x + 600.0, y)
+        tree.links.new(placed, add.inputs[0])
+        tree.links.new(translation.outputs[0], add.inputs[1])
+        position = add.outputs[0]
+    return position
+
+
+def _instance_axis(tree: bpy.types.NodeTree, rows: list[list[bpy.types.Node]],
+                   axis: bpy.types.NodeSocket, y: float) -> bpy.types.NodeSocket:
+    """The light's +Z axis through every Empty's 3×3 part, innermost first, normalized (0
+    stays 0)."""
+    for level, level_rows in enumerate(rows):
+        axis = _rotated(tree, level_rows, axis, 800.0 * level + 200.0, y)
+    unit = _math(tree, "NORMALIZE", 800.0 * len(rows), y)
+    tree.links.new(axis, unit.inputs[0])
+    return unit.outputs[0]
+
+
 def light_signature(source: LightSource) -> str:
     """What a light's source group is built from: its features and mode, and the object and
-    Light data its drivers read (by name, which a saved file keeps)."""
+    Light data its drivers read (by name, which a saved file keeps), and the Empties and
+    collections an instance is placed by."""
     obj = source.object
     return repr((source.features, source.mode, source.visibility, obj.name_full,
-                 obj.data.name_full))
+                 obj.data.name_full, [(e.name_full, e.instance_collection.name_full)
+                                      for e in source.instancers]))
 
 
 def _reads_only(tree: bpy.types.NodeTree, ids: tuple[bpy.types.ID, ...]) -> bool:
@@ -122,28 +220,37 @@ def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.
     """The source group of one light, with one output per field its terms read (reused
     when it was built from the same signature)."""
     obj, light = source.object, source.object.data
-    name, signature = light_group_name(obj, tree_type), light_signature(source)
+    name, signature = light_group_name(source, tree_type), light_signature(source)
     existing = built(name, tree_type, signature)
-    if existing is not None and _reads_only(existing, (obj, light)):
+    read = (obj, light, *source.instancers, *(e.instance_collection for e in source.instancers))
+    if existing is not None and _reads_only(existing, read):
         return existing
     fields = source.features.fields()
     outputs = [SocketSpec(f, _socket_kind(f)) for f in fields]  # type: ignore[arg-type]
     tree = ensure_group(name, tree_type, [], outputs)
     tree[OWNER_KEY] = obj.name
     _, group_out = group_io(tree, 200.0)
+    rows = [_rows(tree, empty, 800.0 * level, 400.0)
+            for level, empty in enumerate(reversed(source.instancers))]
     for row, field in enumerate(fields):
         y = -row * 160.0
         socket = group_out.inputs[field]
         if field == "position":
             node = _combine(tree, y, "light position")
-            for i, axis in enumerate("XYZ"):
-                drive(node.inputs[i], "default_value", -1, "v",
-                      [Var("v", obj, transform=f"LOC_{axis}")])
-            tree.links.new(node.outputs[0], socket)
+            if rows:
+                _drive_vector(node, obj, "matrix_world[3]")
+                tree.links.new(_instance_position(tree, source, rows, node.outputs[0], y),
+                               socket)
+            else:
+                for i, axis in enumerate("XYZ"):
+                    drive(node.inputs[i], "default_value", -1, "v",
+                          [Var("v", obj, transform=f"LOC_{axis}")])
+                tree.links.new(node.outputs[0], socket)
         elif field == "axis":
             node = _combine(tree, y, "light +Z axis")
             _drive_unit_axis(node, obj)
-            tree.links.new(node.outputs[0], socket)
+            tree.links.new(_instance_axis(tree, rows, node.outputs[0], y)
+                           if rows else node.outputs[0], socket)
         elif field in ("ambient", "diffuse", "specular"):
             node = _combine(tree, y, f"light {field}")
             _color_driver(source, field, node)
@@ -272,8 +379,8 @@ def bind_sources(tree: bpy.types.NodeTree, scene: bpy.types.Scene, sources: list
     for i, source in enumerate(sources):
         if not any(name.startswith(f"L{i}_") for name in needed):
             continue
-        group = cached(light_group_name(source.object, tree_type),
+        group = cached(light_group_name(source, tree_type),
                        lambda source=source: build_light_group(source, tree_type))
-        node = group_node(group, source.object.name, -550.0 - 300.0 * i)
+        node = group_node(group, source.name, -550.0 - 300.0 * i)
         bind.update({f"L{i}_{s.name}": s for s in node.outputs})
     return bind

@@ -64,10 +64,15 @@ def _layer_path(names: tuple[str, ...]) -> str:
         f'.children["{bpy.utils.escape_identifier(n)}"]' for n in names)
 
 
-def factor(obj: bpy.types.Object, visibility: Visibility, field: str) -> Factor:
+def factor(obj: bpy.types.Object, visibility: Visibility, field: str,
+           instancers: tuple[bpy.types.Object, ...] = ()) -> Factor:
     """The factor of one of the light's colour fields: 1 where the light renders and
-    lights that kind of surface, else 0."""
+    lights that kind of surface, else 0. A light seen through collection instances renders
+    where the outermost Empty does (``visibility`` holds that Empty's paths) and no Empty on
+    the way is hidden from renders."""
     variables = [Var("o", obj, "hide_render")]
+    variables += [Var(f"g{k}", empty, "hide_render") for k, empty in enumerate(instancers)]
+    gates = "".join(f"*(1-g{k})" for k in range(len(instancers)))
     products = []
     for k, names in enumerate(visibility.paths):
         terms = []
@@ -79,12 +84,12 @@ def factor(obj: bpy.types.Object, visibility: Visibility, field: str) -> Factor:
             terms.append(f"(1-h{k}_{j})*(1-x{k}_{j})")
         products.append("*".join(terms) or "1")
     if "1" in products:
-        renders = "(1-o)"
+        renders = f"(1-o){gates}"
     else:
         either = products[0]
         for product in products[1:]:
             either = f"max({either},{product})"
-        renders = f"(1-o)*{either}"
+        renders = f"(1-o){gates}*{either}"
     if field in RAY_SWITCH:
         variables.append(Var("r", obj, RAY_SWITCH[field]))
         renders += "*r"

@@ -166,23 +166,23 @@ def test_negative_power_subtracts_as_in_cycles(gl, capfd):
     assert "negative power" not in capfd.readouterr().out
 
 
-def test_what_the_look_cannot_follow_is_named_once(gl, capfd):
-    """Light linking, and a light seen only through a collection instance: a warning per
-    light, once."""
+def test_light_linking_is_named_once(gl, capfd):
+    """Light linking, which the look cannot follow: a warning per light, once, however many
+    times the light is instanced."""
     scene, probe = _scene()
-    if hasattr(probe, "light_linking"):
-        probe.light_linking.receiver_collection = _collection("Receivers")
+    if not hasattr(probe, "light_linking"):
+        pytest.skip("this Blender has no light linking")
+    probe.light_linking.receiver_collection = _collection("Receivers")
     lamps = bpy.data.collections.new("Lamps")
-    lambert.light("POINT", "Instanced", collection=lamps)
-    instancer = bpy.data.objects.new("Lamp Instance", None)
-    instancer.instance_type, instancer.instance_collection = "COLLECTION", lamps
-    scene.collection.objects.link(instancer)
+    lamps.objects.link(probe)
+    for name in ("Lamp Instance", "Another Instance"):
+        instancer = bpy.data.objects.new(name, None)
+        instancer.instance_type, instancer.instance_collection = "COLLECTION", lamps
+        scene.collection.objects.link(instancer)
     capfd.readouterr()
     assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
     out = capfd.readouterr().out
-    assert out.count("'Instanced' lights only through a collection instance") == 1, out
-    if hasattr(probe, "light_linking"):
-        assert out.count("'Probe' uses light linking") == 1, out
+    assert out.count("'Probe' uses light linking") == 1, out
 
 
 def test_fuzz_visibility_combinations(gl):

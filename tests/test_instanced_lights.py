@@ -1,0 +1,130 @@
+"""Lights inside collection instances light as Cycles lets them: one GL light per instance,
+placed by its Empties (moved, rotated, scaled, nested, less each collection's
+``instance_offset``), and following an Empty that moves after Apply in an animation render,
+where no editing handler runs (as on a farm without the add-on).
+
+The instance's place in the references comes from Blender's depsgraph
+(``object_instances``), never from the add-on.
+"""
+
+from __future__ import annotations
+
+import math
+
+import bpy
+import exact_render
+import gl_reference as ref
+import lambert
+import numpy as np
+from scenes import GLScene
+
+
+def _instancer(name: str, collection: bpy.types.Collection,
+               home: bpy.types.Collection) -> bpy.types.Object:
+    empty = bpy.data.objects.new(name, None)
+    empty.instance_type, empty.instance_collection = "COLLECTION", collection
+    home.objects.link(empty)
+    return empty
+
+
+def _key(obj: bpy.types.Object, frame: int, location, rotation_deg, scale) -> None:
+    obj.location, obj.scale = location, scale
+    obj.rotation_euler = [math.radians(a) for a in rotation_deg]
+    for path in ("location", "rotation_euler", "scale"):
+        obj.keyframe_insert(path, frame=frame)
+
+
+def _rig(scene: bpy.types.Scene, lights: list[bpy.types.Object]) -> bpy.types.Object:
+    """``lights`` moved into 'Lamps' (in no scene), seen twice: through 'Single' (in the
+    scene) and through 'Inner', an Empty inside 'Outer', seen through 'Rig' (in the scene).
+    Both collections have an instance offset; 'Rig' is keyed to another place, turn and
+    scale at frame 2. Returns 'Rig'."""
+    lamps = bpy.data.collections.new("Lamps")
+    for obj in lights:
+        for old in list(obj.users_collection):
+            old.objects.unlink(obj)
+        lamps.objects.link(obj)
+    lamps.instance_offset = (0.3, 0.2, -0.1)
+    outer = bpy.data.collections.new("Outer")
+    outer.instance_offset = (0.0, 0.4, 0.2)
+    inner = _instancer("Inner", lamps, outer)
+    inner.location, inner.rotation_euler = (0.2, -0.3, 0.1), (0.0, 0.0, math.radians(15))
+    single = _instancer("Single", lamps, scene.collection)
+    single.location = (-1.6, 0.5, 0.6)
+    rig = _instancer("Rig", outer, scene.collection)
+    _key(rig, 1, (0.8, -0.2, 0.3), (5, -10, 20), (1.2, 0.9, 1.1))
+    _key(rig, 2, (0.2, 0.4, -0.4), (-15, 10, -25), (0.8, 1.1, 1.3))
+    return rig
+
+
+def _instance_matrices(scene: bpy.types.Scene, frame: int) -> dict[tuple[str, str], np.ndarray]:
+    """(light, outermost Empty) -> the instance's world matrix, as Blender places it."""
+    scene.frame_set(frame)
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    return {(i.object.original.name, i.parent.original.name): np.array(i.matrix_world)
+            for i in depsgraph.object_instances
+            if i.is_instance and i.object.type == "LIGHT"}
+
+
+def test_instanced_lights_equal_cycles_and_follow_their_empty(gl):
+    """A Lambert plane under two instances of a Physical point light: the GL look equals
+    Cycles at both keyed places of 'Rig', and Cycles shows that both the instances and the
+    move change the picture."""
+    scene = bpy.context.scene
+    lambert.camera(location=(0.0, -6.0, 0.0), rotation=(math.radians(90), 0.0, 0.0))
+    bpy.ops.mesh.primitive_plane_add(size=5.0, location=(0.0, 0.5, 0.0),
+                                     rotation=(math.radians(90), 0.0, 0.0))
+    plane = bpy.context.active_object
+    plane.data.materials.append(lambert.material("Lambert", (0.7, 0.45, 0.2)))
+    bulb = lambert.light("POINT", "Bulb", location=(0.4, -1.2, 0.3), energy=200.0)
+    _rig(scene, [bulb])
+    lambert.gl_scene_settings(scene)
+    exact_render.set_up_exact_cycles(scene, 32, 24)
+    cycles = [exact_render.render_animation_frame(scene, frame) for frame in (1, 2)]
+    assert np.abs(cycles[0].color - cycles[1].color).max() > 1e-2  # the move shows
+    bulb.data.energy, energy = 0.0, bulb.data.energy
+    assert exact_render.render_animation_frame(scene, 1).color.max() < 1e-6  # no other light
+    bulb.data.energy = energy
+    scene.frame_set(1)
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    assert len([g for g in bpy.data.node_groups if g.name.startswith("GL Light · Bulb")]) == 2
+    for frame, expected in zip((1, 2), cycles, strict=True):
+        lambert.assert_same_image(exact_render.render_animation_frame(scene, frame), expected)
+
+
+def test_instanced_spot_against_the_reference(gl):
+    """A CLASSIC spot (exponent 8, so its axis shows on every pixel) and a point light,
+    both instanced through the nested and the single instance, on a sphere: the float64
+    reference with each instance's position and axis, at both keyed places of 'Rig'."""
+    gls = GLScene(48, 36)
+    gls.camera((0.0, -7.0, 1.5))
+    gls.set_scene(global_ambient=(0.05, 0.05, 0.05))
+    material = gls.material("Shiny", diffuse=(0.7, 0.6, 0.5), specular=(0.4, 0.4, 0.4),
+                            shininess=30.0, ambient=(0.2, 0.2, 0.2))
+    gls.sphere("Ball", material, radius=1.2)
+    spot = gls.light("SPOT", (0.5, -3.0, 1.5), target=(0.0, 0.0, 0.0), cutoff_deg=40.0,
+                     spot_exponent=8.0, diffuse=(0.9, 0.8, 0.7), specular=(0.6, 0.6, 0.6),
+                     ambient=(0.1, 0.1, 0.1), name="Beam")
+    point = gls.light("POINT", (-1.0, -2.5, -0.5), diffuse=(0.2, 0.3, 0.5), linear=0.2,
+                      name="Glow")
+    _rig(gls.scene, [spot.obj, point.obj])
+    gls.lights.clear()  # the instances stand for them, placed per frame below
+    gls.scene.frame_set(1)
+    gls.apply()
+    for frame in (1, 2):
+        render = exact_render.render_animation_frame(gls.scene, frame)
+        lights = []
+        for (name, _), matrix in sorted(_instance_matrices(gls.scene, frame).items()):
+            record = spot if name == "Beam" else point
+            lights.append(ref.light(record.type, position=tuple(matrix[:3, 3]),
+                                    axis=tuple(matrix[:3, 2]), spot_cutoff=record.spot_cutoff,
+                                    **record.values))
+        assert len(lights) == 4
+        compared = gls.compare(render, lights)
+        compared.assert_matches()
+        # Where the lights were placed by the light's own matrix, the picture is another.
+        own = [ref.light(r.type, position=tuple(r.obj.matrix_world.translation),
+                         axis=tuple(r.obj.matrix_world.col[2][:3]),
+                         spot_cutoff=r.spot_cutoff, **r.values) for r in (spot, point)]
+        unplaced = gls.reference_image(render, own)
+        assert np.nanmax(np.abs(unplaced - compared.expected)) > 0.05
