@@ -9,6 +9,7 @@ The instance's place in the references comes from Blender's depsgraph
 
 from __future__ import annotations
 
+import json
 import math
 
 import bpy
@@ -128,3 +129,41 @@ def test_instanced_spot_against_the_reference(gl):
                          spot_cutoff=r.spot_cutoff, **r.values) for r in (spot, point)]
         unplaced = gls.reference_image(render, own)
         assert np.nanmax(np.abs(unplaced - compared.expected)) > 0.05
+
+
+def test_culling_and_the_inspector_place_each_instance(gl):
+    """One spot aimed at the ball, instanced by 'Near' (where the light stands) and by
+    'Far' (moved aside, so its cone misses): the look culls 'Far''s instance alone, the
+    image equals the reference with 'Near''s, and the inspector names both, 'Far''s culled,
+    with the colour of the reference."""
+    gls = GLScene(40, 30)
+    gls.camera((0.0, -7.0, 1.5))
+    gls.set_scene(global_ambient=(0.0, 0.0, 0.0))
+    material = gls.material("Mat", diffuse=(0.7, 0.6, 0.5), ambient=(0.0, 0.0, 0.0))
+    ball = gls.sphere("Ball", material, radius=1.2)
+    spot = gls.light("SPOT", (0.5, -3.0, 1.5), target=(0.0, 0.0, 0.0), cutoff_deg=25.0,
+                     spot_exponent=2.0, diffuse=(0.9, 0.8, 0.7), specular=(0.0, 0.0, 0.0),
+                     name="Beam")
+    lamps = bpy.data.collections.new("Lamps")
+    gls.scene.collection.objects.unlink(spot.obj)
+    lamps.objects.link(spot.obj)
+    _instancer("Near", lamps, gls.scene.collection)
+    _instancer("Far", lamps, gls.scene.collection).location = (12.0, 0.0, 0.0)
+    gls.scene.gl_lighting.tolerance = 1e-6
+    gls.apply()
+    assert "GL Light · Beam in Near" in bpy.data.node_groups
+    assert "GL Light · Beam in Far" not in bpy.data.node_groups  # culled: no tree reads it
+    render = gls.render()
+    gls.compare(render).assert_matches()  # 'Near' stands where the light does
+
+    covered = np.flatnonzero(render.covered.reshape(-1))
+    index = covered[len(covered) // 2]
+    bpy.context.view_layer.objects.active = ball.obj
+    point = render.position.reshape(-1, 3)[index]
+    assert bpy.ops.gl_lighting.inspect(location=tuple(point)) == {"FINISHED"}
+    result = json.loads(gls.scene["gl_lighting_inspection"])
+    lights = {light["name"]: light for light in result["lights"]}
+    assert set(lights) == {"Beam in Near", "Beam in Far"}
+    assert lights["Beam in Far"]["culled"] and not lights["Beam in Near"]["culled"]
+    assert lights["Beam in Near"]["spot"] > 0.0
+    assert np.abs(np.array(result["color"]) - render.color.reshape(-1, 3)[index]).max() < 1e-4
