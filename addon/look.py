@@ -32,6 +32,7 @@ from . import (
     baked_data,
     culling,
     eevee_normals,
+    legacy_looks,
     material_tree,
     passes,
     scene_reader,
@@ -355,6 +356,7 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
 def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None) -> Report:
     """Give the objects (default: every object of the scene) the GL look; objects that have
     it already keep it (Apply to Selected adds to them)."""
+    legacy_looks.take_up(scene)
     report = Report()
     candidates = scene_reader.scene_objects(scene) if objects is None else objects
     materials, lit = _collect(scene, candidates, report)
@@ -439,6 +441,7 @@ def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> Report:
     """Restore every material of the scene as it was before the GL look, and whatever the
     look was given that left the scene since (still applied, shown by no other applied
     scene); remove what bakes made (``keep_baked``: leave it as user data)."""
+    legacy_looks.take_up(scene)
     report = Report()
     materials, objects = applied_objects(scene)
     stray_materials, stray_objects = _left_behind(scene)

@@ -61,6 +61,13 @@ def is_applied(material: bpy.types.Material) -> bool:
     return BACKUP in material
 
 
+def is_legacy(material: bpy.types.Material) -> bool:
+    """Whether the material carries a look of GL Lighting 0.1.0 (a record without a token)
+    that ``legacy_looks`` has not taken up."""
+    record = material.get(BACKUP)
+    return record is not None and "token" not in record
+
+
 def owner(material: bpy.types.Material) -> bpy.types.Scene | None:
     """The scene whose lights light the material's look (None: not applied, or that scene
     is gone)."""
@@ -87,6 +94,10 @@ def check_editable(material: bpy.types.Material) -> None:
         raise MaterialSkipped(f"material '{material.name}' is a library override")
     if material.is_grease_pencil:
         raise MaterialSkipped(f"material '{material.name}' is a Grease Pencil material")
+    if is_legacy(material):
+        raise MaterialSkipped(f"material '{material.name}' has a look of GL Lighting 0.1.0 "
+                              "whose nodes were edited since: left as it is (revert it "
+                              "with 0.1.0)")
 
 
 def _uses_nodes(material: bpy.types.Material) -> bool:
