@@ -204,7 +204,7 @@ def _lights_of_other_applied_scenes(scene: bpy.types.Scene) -> set[int]:
     return {obj.data.as_pointer() for other in bpy.data.scenes
             if other != scene and other.gl_lighting.is_applied
             for obj in [*scene_reader.gl_light_objects(other),
-                        *(light for light, _ in scene_reader.instanced_lights(other))]}
+                        *(i.light for i in scene_reader.instanced_lights(other))]}
 
 
 def _remove_created_values(scene: bpy.types.Scene) -> None:

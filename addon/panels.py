@@ -36,7 +36,7 @@ def draw_value(layout: bpy.types.UILayout, id_: bpy.types.ID, parameter: Paramet
 def gl_light_count(scene: bpy.types.Scene) -> int:
     """Lights of the scene that become GL lights (area lights and hidden ones do not)."""
     lights = [*scene_reader.gl_light_objects(scene),
-              *(light for light, _ in scene_reader.instanced_lights(scene))]
+              *(i.light for i in scene_reader.instanced_lights(scene))]
     return sum(1 for obj in lights
                if obj.data is not None and obj.data.type in scene_reader.GL_TYPES)
 

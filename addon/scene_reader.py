@@ -128,28 +128,53 @@ def gl_light_objects(scene: bpy.types.Scene) -> list[bpy.types.Object]:
 _MAX_INSTANCE_DEPTH = 8  # Blender's own limit of nested instancing (MAX_DUPLI_RECUR)
 
 
-def instanced_lights(scene: bpy.types.Scene
-                     ) -> list[tuple[bpy.types.Object, tuple[bpy.types.Object, ...]]]:
-    """(light, the Empties it is seen through, outermost first) for every light the scene
-    shows through collection instances that may render (the outermost Empty's collections,
-    and every Empty's and the light's ``hide_render``, as for a light of the scene), one
-    per instance, in a stable order."""
+@dataclass(frozen=True)
+class InstancedLight:
+    light: bpy.types.Object
+    instancers: tuple[bpy.types.Object, ...]  # the Empties it is seen through, outermost first
+    gates: tuple[bpy.types.ID, ...]  # what must not be hidden from renders for it to render
+
+
+def _shown(collection: bpy.types.Collection, path: tuple[bpy.types.Collection, ...] = ()):
+    """(object, the collections from ``collection`` down to it) of the objects an instance
+    of ``collection`` may render: none in a collection disabled for renders (measured in
+    Cycles), each object once."""
+    seen: set[int] = set()
+    stack = [(collection, path)]
+    while stack:
+        current, above = stack.pop()
+        if not _may_be_on(current, "hide_render", not current.hide_render):
+            continue
+        here = (*above, current)
+        for obj in current.objects:
+            if obj.as_pointer() not in seen:
+                seen.add(obj.as_pointer())
+                yield obj, here
+        stack.extend((child, here) for child in reversed(current.children))
+
+
+def instanced_lights(scene: bpy.types.Scene) -> list[InstancedLight]:
+    """Every light the scene shows through collection instances that may render (the
+    outermost Empty's collections as for a light of the scene; no Empty, collection on the
+    way or the light itself hidden from renders), one per instance, in a stable order."""
     found = []
 
-    def visit(collection: bpy.types.Collection, chain: tuple[bpy.types.Object, ...]) -> None:
-        for obj in collection.all_objects:
-            if obj.type == "LIGHT" and _may_be_on(obj, "hide_render", not obj.hide_render):
-                found.append((obj, chain))
+    def visit(collection: bpy.types.Collection, chain: tuple[bpy.types.Object, ...],
+              gates: tuple[bpy.types.ID, ...]) -> None:
+        for obj, path in _shown(collection):
+            if not _may_be_on(obj, "hide_render", not obj.hide_render):
+                continue
+            if obj.type == "LIGHT":
+                found.append(InstancedLight(obj, chain, (*gates, *path)))
             elif (obj.instance_type == "COLLECTION" and obj.instance_collection is not None
-                  and len(chain) < _MAX_INSTANCE_DEPTH
-                  and _may_be_on(obj, "hide_render", not obj.hide_render)):
-                visit(obj.instance_collection, (*chain, obj))
+                  and len(chain) < _MAX_INSTANCE_DEPTH):
+                visit(obj.instance_collection, (*chain, obj), (*gates, *path, obj))
 
     for top in scene.objects:
         if (top.instance_type == "COLLECTION" and top.instance_collection is not None
                 and light_visibility(scene, top) is not None):
-            visit(top.instance_collection, (top,))
-    return sorted(found, key=lambda light: [o.name for o in (*light[1], light[0])])
+            visit(top.instance_collection, (top,), (top,))
+    return sorted(found, key=lambda i: [o.name for o in (*i.instancers, i.light)])
 
 
 def _linked(obj: bpy.types.Object) -> bool:
@@ -161,10 +186,10 @@ def _linked(obj: bpy.types.Object) -> bool:
 def read_scene(scene: bpy.types.Scene) -> SceneReading:
     settings = scene.gl_lighting
     sources, warnings = [], []
-    lights = [(obj, light_visibility(scene, obj), ()) for obj in gl_light_objects(scene)]
-    lights += [(obj, light_visibility(scene, chain[0]), chain)
-               for obj, chain in instanced_lights(scene)]
-    for obj, visibility, instancers in lights:
+    lights = [(obj, light_visibility(scene, obj), (), ()) for obj in gl_light_objects(scene)]
+    lights += [(i.light, light_visibility(scene, i.instancers[0]), i.instancers, i.gates)
+               for i in instanced_lights(scene)]
+    for obj, visibility, instancers, gates in lights:
         light = obj.data
         if _linked(obj):
             warnings.append(f"'{obj.name}' uses light linking, which the GL look does not "
@@ -181,7 +206,7 @@ def read_scene(scene: bpy.types.Scene) -> SceneReading:
                             "colour temperature")
         features = (light_features(light, mode) if settings.prune
                     else full_light_features(GL_TYPES[light.type]))
-        sources.append(LightSource(obj, features, mode, visibility, instancers))
+        sources.append(LightSource(obj, features, mode, visibility, instancers, gates))
     if len(sources) > 8:
         warnings.append(f"{len(sources)} lights: more than GL's 8 are supported here, each "
                         "adds about 20–30 nodes to every material")

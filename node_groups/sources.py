@@ -43,6 +43,9 @@ class LightSource:
     # The Empties instancing the collections it is seen through, outermost (the one in the
     # scene) first; () for a light of the scene itself.
     instancers: tuple[bpy.types.Object, ...] = ()
+    # Empties and collections on the way that must not be hidden from renders for it to
+    # render (``visibility.factor``).
+    gates: tuple[bpy.types.ID, ...] = ()
 
     @property
     def name(self) -> str:
@@ -104,7 +107,7 @@ def _color_driver(source: LightSource, field: str, node: bpy.types.Node) -> None
     makes GL's diffuse term equal Cycles' direct Lambert lighting (PHYSICAL, converted by
     ``equation.physical``); either times whether the light renders (``visibility.factor``)."""
     light = source.object.data
-    renders = factor(source.object, source.visibility, field, source.instancers)
+    renders = factor(source.object, source.visibility, field, source.gates)
     for i in range(3):
         if source.mode == "PHYSICAL":
             with_exposure = hasattr(light, "exposure")  # Blender 5.0
@@ -202,7 +205,8 @@ def light_signature(source: LightSource) -> str:
     obj = source.object
     return repr((source.features, source.mode, source.visibility, obj.name_full,
                  obj.data.name_full, [(e.name_full, e.instance_collection.name_full)
-                                      for e in source.instancers]))
+                                      for e in source.instancers],
+                 [g.name_full for g in source.gates]))
 
 
 def _reads_only(tree: bpy.types.NodeTree, ids: tuple[bpy.types.ID, ...]) -> bool:
@@ -222,7 +226,8 @@ def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.
     obj, light = source.object, source.object.data
     name, signature = light_group_name(source, tree_type), light_signature(source)
     existing = built(name, tree_type, signature)
-    read = (obj, light, *source.instancers, *(e.instance_collection for e in source.instancers))
+    read = (obj, light, *source.instancers, *(e.instance_collection for e in source.instancers),
+            *source.gates)
     if existing is not None and _reads_only(existing, read):
         return existing
     fields = source.features.fields()

@@ -65,14 +65,14 @@ def _layer_path(names: tuple[str, ...]) -> str:
 
 
 def factor(obj: bpy.types.Object, visibility: Visibility, field: str,
-           instancers: tuple[bpy.types.Object, ...] = ()) -> Factor:
+           gates: tuple[bpy.types.ID, ...] = ()) -> Factor:
     """The factor of one of the light's colour fields: 1 where the light renders and
     lights that kind of surface, else 0. A light seen through collection instances renders
-    where the outermost Empty does (``visibility`` holds that Empty's paths) and no Empty on
-    the way is hidden from renders."""
+    where the outermost Empty does (``visibility`` holds that Empty's paths) and none of
+    the ``gates`` (the Empties and collections on the way) is hidden from renders."""
     variables = [Var("o", obj, "hide_render")]
-    variables += [Var(f"g{k}", empty, "hide_render") for k, empty in enumerate(instancers)]
-    gates = "".join(f"*(1-g{k})" for k in range(len(instancers)))
+    variables += [Var(f"g{k}", gate, "hide_render") for k, gate in enumerate(gates)]
+    gates_on = "".join(f"*(1-g{k})" for k in range(len(gates)))
     products = []
     for k, names in enumerate(visibility.paths):
         terms = []
@@ -84,12 +84,12 @@ def factor(obj: bpy.types.Object, visibility: Visibility, field: str,
             terms.append(f"(1-h{k}_{j})*(1-x{k}_{j})")
         products.append("*".join(terms) or "1")
     if "1" in products:
-        renders = f"(1-o){gates}"
+        renders = f"(1-o){gates_on}"
     else:
         either = products[0]
         for product in products[1:]:
             either = f"max({either},{product})"
-        renders = f"(1-o){gates}*{either}"
+        renders = f"(1-o){gates_on}*{either}"
     if field in RAY_SWITCH:
         variables.append(Var("r", obj, RAY_SWITCH[field]))
         renders += "*r"

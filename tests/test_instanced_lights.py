@@ -17,7 +17,10 @@ import exact_render
 import gl_reference as ref
 import lambert
 import numpy as np
+import pytest
 from scenes import GLScene
+from test_light_visibility import _judge as judge
+from test_light_visibility import _scene as light_visibility_scene
 
 
 def _instancer(name: str, collection: bpy.types.Collection,
@@ -167,3 +170,61 @@ def test_culling_and_the_inspector_place_each_instance(gl):
     assert lights["Beam in Far"]["culled"] and not lights["Beam in Near"]["culled"]
     assert lights["Beam in Near"]["spot"] > 0.0
     assert np.abs(np.array(result["color"]) - render.color.reshape(-1, 3)[index]).max() < 1e-4
+
+
+def _through_instance(scene, probe, linked: bool = False) -> bpy.types.Object:
+    """The probe moved into 'Lamps' (linked into the scene if ``linked``), shown by 'Rig'."""
+    lamps = bpy.data.collections.new("Lamps")
+    if linked:
+        scene.collection.children.link(lamps)
+    scene.collection.objects.unlink(probe)
+    lamps.objects.link(probe)
+    rig = _instancer("Rig", lamps, scene.collection)
+    rig.location = (-0.5, -0.3, 0.2)
+    return rig
+
+
+def _source_excluded(scene, probe):
+    _through_instance(scene, probe, linked=True)
+    bpy.context.view_layer.layer_collection.children["Lamps"].exclude = True
+
+
+def _source_render_disabled(scene, probe):
+    _through_instance(scene, probe, linked=True)
+    bpy.data.collections["Lamps"].hide_render = True
+
+
+def _light_hidden(scene, probe):
+    _through_instance(scene, probe)
+    probe.hide_render = True
+
+
+def _empty_hidden(scene, probe):
+    _through_instance(scene, probe).hide_render = True
+
+
+def _empty_excluded(scene, probe):
+    rig = _through_instance(scene, probe)
+    home = bpy.data.collections.new("Rigs")
+    scene.collection.children.link(home)
+    scene.collection.objects.unlink(rig)
+    home.objects.link(rig)
+    bpy.context.view_layer.layer_collection.children["Rigs"].exclude = True
+
+
+INSTANCE_CASES = {  # case: whether Cycles lets the instanced probe light the triangle
+    "instanced": (_through_instance, True),
+    "source collection excluded": (_source_excluded, True),
+    "source collection render-disabled": (_source_render_disabled, False),
+    "light hidden": (_light_hidden, False),
+    "empty hidden": (_empty_hidden, False),
+    "empty's collection excluded": (_empty_excluded, False),
+}
+
+
+@pytest.mark.parametrize("case", list(INSTANCE_CASES))
+def test_instanced_light_counts_as_cycles_counts_it(gl, case):
+    scene, probe = light_visibility_scene()
+    arrange, lit = INSTANCE_CASES[case]
+    arrange(scene, probe)
+    judge(scene, probe, lit)
