@@ -54,14 +54,20 @@ class LightSource:
 
     @property
     def matrix_world(self) -> Matrix:
-        """Where the light renders. Blender places a collection instance at its Empty's
-        matrix times a translation by minus the collection's ``instance_offset``, level by
-        level, then the light's own matrix (``object_dupli.cc``)."""
-        matrix = Matrix.Identity(4)
-        for empty in self.instancers:
-            matrix = matrix @ empty.matrix_world @ Matrix.Translation(
-                -empty.instance_collection.instance_offset)
-        return matrix @ self.object.matrix_world
+        """Where the light renders."""
+        return instance_matrix(self.object, self.instancers)
+
+
+def instance_matrix(obj: bpy.types.Object, instancers: tuple[bpy.types.Object, ...]) -> Matrix:
+    """The world matrix of ``obj`` seen through ``instancers`` (outermost first): Blender
+    places a collection instance at its Empty's matrix times a translation by minus the
+    collection's ``instance_offset``, level by level, then the object's own matrix
+    (``object_dupli.cc``)."""
+    matrix = Matrix.Identity(4)
+    for empty in instancers:
+        matrix = matrix @ empty.matrix_world @ Matrix.Translation(
+            -empty.instance_collection.instance_offset)
+    return matrix @ obj.matrix_world
 
 
 def light_group_name(source: LightSource, tree_type: str = SHADER_TREE) -> str:

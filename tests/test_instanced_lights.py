@@ -228,3 +228,28 @@ def test_instanced_light_counts_as_cycles_counts_it(gl, case):
     arrange, lit = INSTANCE_CASES[case]
     arrange(scene, probe)
     judge(scene, probe, lit)
+
+
+def test_the_comparison_derives_an_instanced_light_where_it_renders(gl):
+    """The physically based image of the comparison gives a CLASSIC light only seen through
+    an instance the power that matches GL at the distance of the instance (not of the
+    light's own place) from the lit objects; restoring gives the light back."""
+    gls = GLScene(16, 12)
+    gls.sphere("Ball", gls.material("Mat"), radius=1.0)
+    lamp = gls.light("POINT", (0.0, -2.0, 0.0), diffuse=(0.5, 0.4, 0.2), linear=0.5,
+                     name="Lamp")
+    lamps = bpy.data.collections.new("Lamps")
+    gls.scene.collection.objects.unlink(lamp.obj)
+    lamps.objects.link(lamp.obj)
+    _instancer("Far", lamps, gls.scene.collection).location = (0.0, -3.0, 0.0)
+    bpy.context.view_layer.update()
+    energy = lamp.obj.data.energy
+    pbr = gl.addon.compare.pbr
+    restorer = gl.addon.compare.restore.Restorer()
+    notes = pbr.put_in_place(gls.scene, restorer, "DERIVED")
+    (note,) = notes.lights
+    assert note["light"] == "Lamp" and abs(note["distance"] - 5.0) < 1e-6
+    distance = 5.0
+    expected = 4.0 * math.pi ** 2 * distance ** 2 / (1.0 + 0.5 * distance) * 0.5
+    assert abs(lamp.obj.data.energy - expected) < 1e-4 * expected
+    assert not restorer.restore() and lamp.obj.data.energy == energy

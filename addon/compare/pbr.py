@@ -18,6 +18,7 @@ from mathutils import Vector
 
 from ...node_groups.equation import physical
 from ...node_groups.equation.parameters import LIGHT_PARAMETERS, MATERIAL_PARAMETERS, by_name
+from ...node_groups.sources import instance_matrix
 from .. import material_tree, scene_reader, storage
 from .restore import Restorer
 
@@ -165,12 +166,13 @@ def _own_material(material: bpy.types.Material, restorer: Restorer,
     return {"material": material.name, "shader": "own"}
 
 
-def _derived_light(obj: bpy.types.Object, center: Vector, restorer: Restorer) -> dict:
+def _derived_light(obj: bpy.types.Object, position: Vector, center: Vector,
+                   restorer: Restorer) -> dict:
     light = obj.data
     diffuse = storage.get_value(light, _LIGHT["diffuse"])
     coefficients = tuple(float(storage.get_value(light, _LIGHT[n])) for n in (
         "constant_attenuation", "linear_attenuation", "quadratic_attenuation"))
-    distance = (obj.matrix_world.translation - center).length
+    distance = (position - center).length
     color, energy = physical.light_power(light.type, diffuse, coefficients,  # type: ignore
                                          distance)
     restorer.set(light, "color", color)
@@ -199,7 +201,15 @@ def put_in_place(scene: bpy.types.Scene, restorer: Restorer, materials_mode: str
         else:
             notes.materials.append(_own_material(material, restorer, notes))
     center = lit_center(scene)
-    for obj in scene_reader.gl_light_objects(scene):
+    # A light instanced several times shares one Light: converted once, where it first is.
+    placed = [(obj, obj.matrix_world.translation) for obj in scene_reader.gl_light_objects(scene)]
+    placed += [(i.light, instance_matrix(i.light, i.instancers).translation)
+               for i in scene_reader.instanced_lights(scene)]
+    seen = set()
+    for obj, position in placed:
+        if obj.as_pointer() in seen:
+            continue
+        seen.add(obj.as_pointer())
         light = obj.data
         if light.type not in scene_reader.GL_TYPES:
             notes.warnings.append(f"'{obj.name}': {light.type.lower()} lights light the "
@@ -207,7 +217,7 @@ def put_in_place(scene: bpy.types.Scene, restorer: Restorer, materials_mode: str
             continue
         mode = light.gl_lighting.mode
         if materials_mode == "DERIVED" and mode == "CLASSIC":
-            notes.lights.append(_derived_light(obj, center, restorer))
+            notes.lights.append(_derived_light(obj, position, center, restorer))
             continue
         notes.lights.append({"light": obj.name, "type": light.type, "mode": mode,
                              "color": list(light.color), "energy": light.energy})
