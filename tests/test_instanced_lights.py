@@ -18,6 +18,7 @@ import gl_reference as ref
 import lambert
 import numpy as np
 import pytest
+from blender_utils import addon_module_name
 from scenes import GLScene
 from test_light_visibility import _judge as judge
 from test_light_visibility import _scene as light_visibility_scene
@@ -72,8 +73,8 @@ def _instance_matrices(scene: bpy.types.Scene, frame: int) -> dict[tuple[str, st
 
 def test_instanced_lights_equal_cycles_and_follow_their_empty(gl):
     """A Lambert plane under two instances of a Physical point light: the GL look equals
-    Cycles at both keyed places of 'Rig', and Cycles shows that both the instances and the
-    move change the picture."""
+    Cycles at both keyed places of 'Rig', with the add-on disabled after Apply, and Cycles
+    shows that both the instances and the move change the picture."""
     scene = bpy.context.scene
     lambert.camera(location=(0.0, -6.0, 0.0), rotation=(math.radians(90), 0.0, 0.0))
     bpy.ops.mesh.primitive_plane_add(size=5.0, location=(0.0, 0.5, 0.0),
@@ -92,8 +93,13 @@ def test_instanced_lights_equal_cycles_and_follow_their_empty(gl):
     scene.frame_set(1)
     assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
     assert len([g for g in bpy.data.node_groups if g.name.startswith("GL Light · Bulb")]) == 2
-    for frame, expected in zip((1, 2), cycles, strict=True):
-        lambert.assert_same_image(exact_render.render_animation_frame(scene, frame), expected)
+    bpy.ops.preferences.addon_disable(module=addon_module_name)  # drivers alone
+    try:
+        for frame, expected in zip((1, 2), cycles, strict=True):
+            lambert.assert_same_image(exact_render.render_animation_frame(scene, frame),
+                                      expected)
+    finally:
+        bpy.ops.preferences.addon_enable(module=addon_module_name)
 
 
 def test_instanced_spot_against_the_reference(gl):
