@@ -44,11 +44,11 @@ def _stored(mesh, domain: str) -> np.ndarray:
     return got.reshape(-1, 4)[:, :3].astype(np.float64)
 
 
-def stored_and_reference(gls: GLScene, obj: bpy.types.Object, material: str, shading: str
-                         ) -> tuple[np.ndarray, np.ndarray]:
+def stored_and_reference(gls: GLScene, obj: bpy.types.Object, material: str, shading: str,
+                         lights: list[dict] | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(stored colour, reference) of ``obj``'s evaluated mesh lit as a front face: at every
     face corner with its corner normal (GOURAUD), or at every face centre, the mean of its
-    corners, with the face normal (FLAT)."""
+    corners, with the face normal (FLAT); ``lights`` replace the recorded ones."""
     mesh = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh()
     vertices = np.array([v.co for v in mesh.vertices])
     if shading == "GOURAUD":
@@ -60,7 +60,8 @@ def stored_and_reference(gls: GLScene, obj: bpy.types.Object, material: str, sha
     m = np.array(obj.matrix_world)
     points = points @ m[:3, :3].T + m[:3, 3]
     normals = normals @ np.linalg.inv(m[:3, :3])  # inverse transpose, row vectors
-    lights, materials, scene = gls.reference_dicts()
+    recorded, materials, scene = gls.reference_dicts()
+    lights = recorded if lights is None else lights
     camera = gls.scene.camera.matrix_world
     expected = ref.shade(points, normals, np.zeros(len(points), dtype=bool),
                          eye=np.array(camera.translation), view_axis=np.array(camera.col[2][:3]),

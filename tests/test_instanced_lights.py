@@ -19,6 +19,7 @@ import lambert
 import numpy as np
 import pytest
 from blender_utils import addon_module_name
+from pass_reference import stored_and_reference
 from scenes import GLScene
 from test_light_visibility import _judge as judge
 from test_light_visibility import _scene as light_visibility_scene
@@ -105,13 +106,14 @@ def test_instanced_lights_equal_cycles_and_follow_their_empty(gl):
 def test_instanced_spot_against_the_reference(gl):
     """A CLASSIC spot (exponent 8, so its axis shows on every pixel) and a point light,
     both instanced through the nested and the single instance, on a sphere: the float64
-    reference with each instance's position and axis, at both keyed places of 'Rig'."""
+    reference with each instance's position and axis, at both keyed places of 'Rig', per
+    pixel and (at every face corner) per vertex."""
     gls = GLScene(48, 36)
     gls.camera((0.0, -7.0, 1.5))
     gls.set_scene(global_ambient=(0.05, 0.05, 0.05))
     material = gls.material("Shiny", diffuse=(0.7, 0.6, 0.5), specular=(0.4, 0.4, 0.4),
                             shininess=30.0, ambient=(0.2, 0.2, 0.2))
-    gls.sphere("Ball", material, radius=1.2)
+    ball = gls.sphere("Ball", material, radius=1.2)
     spot = gls.light("SPOT", (0.5, -3.0, 1.5), target=(0.0, 0.0, 0.0), cutoff_deg=40.0,
                      spot_exponent=8.0, diffuse=(0.9, 0.8, 0.7), specular=(0.6, 0.6, 0.6),
                      ambient=(0.1, 0.1, 0.1), name="Beam")
@@ -121,8 +123,8 @@ def test_instanced_spot_against_the_reference(gl):
     gls.lights.clear()  # the instances stand for them, placed per frame below
     gls.scene.frame_set(1)
     gls.apply()
-    for frame in (1, 2):
-        render = exact_render.render_animation_frame(gls.scene, frame)
+
+    def placed(frame: int) -> list[dict]:
         lights = []
         for (name, _), matrix in sorted(_instance_matrices(gls.scene, frame).items()):
             record = spot if name == "Beam" else point
@@ -130,6 +132,11 @@ def test_instanced_spot_against_the_reference(gl):
                                     axis=tuple(matrix[:3, 2]), spot_cutoff=record.spot_cutoff,
                                     **record.values))
         assert len(lights) == 4
+        return lights
+
+    for frame in (1, 2):
+        render = exact_render.render_animation_frame(gls.scene, frame)
+        lights = placed(frame)
         compared = gls.compare(render, lights)
         compared.assert_matches()
         # Where the lights were placed by the light's own matrix, the picture is another.
@@ -138,6 +145,12 @@ def test_instanced_spot_against_the_reference(gl):
                          spot_cutoff=r.spot_cutoff, **r.values) for r in (spot, point)]
         unplaced = gls.reference_image(render, own)
         assert np.nanmax(np.abs(unplaced - compared.expected)) > 0.05
+    gls.scene.gl_lighting.shading = "GOURAUD"
+    gls.apply()
+    for frame in (1, 2):
+        lights = placed(frame)  # sets the frame: the modifier evaluates there
+        stored, expected = stored_and_reference(gls, ball.obj, "Shiny", "GOURAUD", lights)
+        assert np.abs(stored - expected).max() < 1e-5
 
 
 def test_culling_and_the_inspector_place_each_instance(gl):
