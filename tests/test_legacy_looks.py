@@ -67,8 +67,12 @@ _WITH_V010 = textwrap.dedent(
 
 
 def _v010_source(into: Path) -> Path:
-    archive = subprocess.run(["git", "-C", str(REPO), "archive", "--format=tar", V010_COMMIT],
-                             capture_output=True, check=True).stdout
+    archived = subprocess.run(["git", "-C", str(REPO), "archive", "--format=tar", V010_COMMIT],
+                              capture_output=True)
+    if archived.returncode != 0:
+        pytest.fail(f"0.1.0's source (commit {V010_COMMIT}) is not in this clone (a shallow "
+                    f"one?): {archived.stderr.decode(errors='replace').strip()}")
+    archive = archived.stdout
     with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
         tar.extractall(into, filter="data")
     return into
