@@ -232,9 +232,7 @@ def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.
     obj, light = source.object, source.object.data
     name, signature = light_group_name(source, tree_type), light_signature(source)
     existing = built(name, tree_type, signature)
-    read = (obj, light, *source.instancers, *(e.instance_collection for e in source.instancers),
-            *source.gates)
-    if existing is not None and _reads_only(existing, read):
+    if existing is not None and _reads_only(existing, (obj, light, *source.instancers)):
         return existing
     fields = source.features.fields()
     outputs = [SocketSpec(f, _socket_kind(f)) for f in fields]  # type: ignore[arg-type]

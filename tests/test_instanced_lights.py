@@ -175,6 +175,9 @@ def test_culling_and_the_inspector_place_each_instance(gl):
     gls.apply()
     assert "GL Light · Beam in Near" in bpy.data.node_groups
     assert "GL Light · Beam in Far" not in bpy.data.node_groups  # culled: no tree reads it
+    near = bpy.data.node_groups["GL Light · Beam in Near"].as_pointer()
+    gls.apply()  # unchanged: the instance's group is reused, not rebuilt
+    assert bpy.data.node_groups["GL Light · Beam in Near"].as_pointer() == near
     render = gls.render()
     gls.compare(render).assert_matches()  # 'Near' stands where the light does
 
