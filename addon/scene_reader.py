@@ -158,6 +158,20 @@ def instanced_lights(scene: bpy.types.Scene) -> list[InstancedLight]:
     outermost Empty's collections as for a light of the scene; no Empty, collection on the
     way or the light itself hidden from renders), one per instance, in a stable order."""
     found = []
+    # By collection, so that thousands of Empties scattering a few collections without
+    # lights cost a look-up each.
+    holds_lights: dict[int, bool] = {}
+
+    def may_hold_lights(collection: bpy.types.Collection) -> bool:
+        key = collection.as_pointer()
+        if key not in holds_lights:
+            holds_lights[key] = False  # while walking it (Blender forbids cycles anyway)
+            holds_lights[key] = any(
+                obj.type == "LIGHT" or (obj.instance_type == "COLLECTION"
+                                        and obj.instance_collection is not None
+                                        and may_hold_lights(obj.instance_collection))
+                for obj in collection.all_objects)
+        return holds_lights[key]
 
     def visit(collection: bpy.types.Collection, chain: tuple[bpy.types.Object, ...],
               gates: tuple[bpy.types.ID, ...]) -> None:
@@ -167,11 +181,13 @@ def instanced_lights(scene: bpy.types.Scene) -> list[InstancedLight]:
             if obj.type == "LIGHT":
                 found.append(InstancedLight(obj, chain, (*gates, *path)))
             elif (obj.instance_type == "COLLECTION" and obj.instance_collection is not None
-                  and len(chain) < _MAX_INSTANCE_DEPTH):
+                  and len(chain) < _MAX_INSTANCE_DEPTH
+                  and may_hold_lights(obj.instance_collection)):
                 visit(obj.instance_collection, (*chain, obj), (*gates, *path, obj))
 
     for top in scene.objects:
         if (top.instance_type == "COLLECTION" and top.instance_collection is not None
+                and may_hold_lights(top.instance_collection)
                 and light_visibility(scene, top) is not None):
             visit(top.instance_collection, (top,), (top,))
     return sorted(found, key=lambda i: [o.name for o in (*i.instancers, i.light)])
