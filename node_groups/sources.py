@@ -7,6 +7,7 @@ reads it from whatever view draws (Camera space; the active camera per vertex).
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from typing import Literal
 
@@ -71,7 +72,13 @@ def instance_matrix(obj: bpy.types.Object, instancers: tuple[bpy.types.Object, .
 
 
 def light_group_name(source: LightSource, tree_type: str = SHADER_TREE) -> str:
-    return fit_name(LIGHT_PREFIX, source.name, _KIND_SUFFIX[tree_type])
+    """The light's name; an instance's also carries a digest of its objects' names, since
+    a light of the scene may well be called "Lamp in Empty" itself."""
+    name = source.name
+    if source.instancers:
+        names = [o.name for o in (source.object, *source.instancers)]
+        name += " · " + hashlib.sha1(repr(names).encode()).hexdigest()[:6]
+    return fit_name(LIGHT_PREFIX, name, _KIND_SUFFIX[tree_type])
 
 
 def scene_group_name(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> str:

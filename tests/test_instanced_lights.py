@@ -173,11 +173,15 @@ def test_culling_and_the_inspector_place_each_instance(gl):
     _instancer("Far", lamps, gls.scene.collection).location = (12.0, 0.0, 0.0)
     gls.scene.gl_lighting.tolerance = 1e-6
     gls.apply()
-    assert "GL Light · Beam in Near" in bpy.data.node_groups
-    assert "GL Light · Beam in Far" not in bpy.data.node_groups  # culled: no tree reads it
-    near = bpy.data.node_groups["GL Light · Beam in Near"].as_pointer()
+    def groups(name: str) -> list[int]:
+        return [g.as_pointer() for g in bpy.data.node_groups
+                if g.name.startswith(f"GL Light · {name} · ")]
+
+    near = groups("Beam in Near")
+    assert len(near) == 1
+    assert not groups("Beam in Far")  # culled: no tree reads it
     gls.apply()  # unchanged: the instance's group is reused, not rebuilt
-    assert bpy.data.node_groups["GL Light · Beam in Near"].as_pointer() == near
+    assert groups("Beam in Near") == near
     render = gls.render()
     gls.compare(render).assert_matches()  # 'Near' stands where the light does
 
@@ -275,3 +279,22 @@ def test_the_comparison_derives_an_instanced_light_where_it_renders(gl):
     expected = 4.0 * math.pi ** 2 * distance ** 2 / (1.0 + 0.5 * distance) * 0.5
     assert abs(lamp.obj.data.energy - expected) < 1e-4 * expected
     assert not restorer.restore() and lamp.obj.data.energy == energy
+
+
+def test_a_light_named_like_an_instance_is_another_light(gl):
+    """'Lamp in Empty', a light of the scene, and 'Lamp' seen through 'Empty': two lights,
+    two groups, each lighting as the reference says."""
+    gls = GLScene(40, 30)
+    gls.camera((0.0, -7.0, 1.5))
+    gls.set_scene(global_ambient=(0.0, 0.0, 0.0))
+    gls.sphere("Ball", gls.material("Mat", ambient=(0.0, 0.0, 0.0)), radius=1.2)
+    own = gls.light("POINT", (2.0, -3.0, 1.0), diffuse=(0.6, 0.2, 0.1), name="Lamp in Empty")
+    lamp = gls.light("POINT", (-2.0, -3.0, 0.0), diffuse=(0.1, 0.3, 0.6), name="Lamp")
+    lamps = bpy.data.collections.new("Lamps")
+    gls.scene.collection.objects.unlink(lamp.obj)
+    lamps.objects.link(lamp.obj)
+    _instancer("Empty", lamps, gls.scene.collection).location = (0.0, 0.0, 1.0)
+    gls.apply()
+    assert len([g for g in bpy.data.node_groups if g.name.startswith("GL Light · Lamp")]) == 2
+    placed = ref.light("POINT", position=(-2.0, -3.0, 1.0), **lamp.values)
+    gls.compare(gls.render(), [own.reference(), placed]).assert_matches()
