@@ -91,9 +91,9 @@ def _socket_kind(field: str) -> str:
     return "vector" if LIGHT_FIELDS[field] == "vector" else "float"
 
 
-def _combine(tree: bpy.types.NodeTree, y: float, label: str) -> bpy.types.Node:
+def _combine(tree: bpy.types.NodeTree, y: float, label: str, x: float = 0.0) -> bpy.types.Node:
     node = tree.nodes.new("ShaderNodeCombineXYZ")
-    node.location, node.label = (0.0, y), label
+    node.location, node.label = (x, y), label
     return node
 
 
@@ -150,8 +150,7 @@ def _math(tree: bpy.types.NodeTree, operation: str, x: float, y: float) -> bpy.t
 def _rotated(tree: bpy.types.NodeTree, rows: list[bpy.types.Node], vector: bpy.types.NodeSocket,
              x: float, y: float) -> bpy.types.NodeSocket:
     """The 3×3 part of a matrix (its ``rows``, Combine XYZ) times ``vector``."""
-    combine = _combine(tree, y, "")
-    combine.location = (x + 200.0, y)
+    combine = _combine(tree, y, "", x + 200.0)
     for r, row in enumerate(rows):
         dot = _math(tree, "DOT_PRODUCT", x, y - 40.0 * r)
         tree.links.new(row.outputs[0], dot.inputs[0])
@@ -165,8 +164,7 @@ def _rows(tree: bpy.types.NodeTree, empty: bpy.types.Object, x: float, y: float
     """The rows of the Empty's matrix_world 3×3 part (stored column-major: ``[c][r]``)."""
     rows = []
     for r in range(3):
-        row = _combine(tree, y - 40.0 * r, f"{empty.name} row {r}")
-        row.location = (x, y - 40.0 * r)
+        row = _combine(tree, y - 40.0 * r, f"{empty.name} row {r}", x)
         for c in range(3):
             drive(row.inputs[c], "default_value", -1, "v",
                   [Var("v", empty, f"matrix_world[{c}][{r}]")])
@@ -180,12 +178,12 @@ def _instance_position(tree: bpy.types.NodeTree, source: LightSource,
     """``source.matrix_world``'s translation, composed level by level from the innermost
     Empty out: p ← M·(p − offset) + t, the offset folded into the translation by its driver
     (t − M·offset). Every input is a driven constant, so Cycles folds the chain to one
-    constant when it compiles the material (no SVM stack, no time per sample)."""
+    constant when it compiles the material (measured: no render time per sample, README)."""
     for level, empty in enumerate(reversed(source.instancers)):
         x = 800.0 * level
         placed = _rotated(tree, rows[level], position, x + 200.0, y)
-        translation = _combine(tree, y - 120.0, f"{empty.name} translation − offset")
-        translation.location = (x + 400.0, y - 120.0)
+        translation = _combine(tree, y - 120.0, f"{empty.name} translation − offset",
+                               x + 400.0)
         collection = empty.instance_collection
         for r in range(3):
             variables = [Var("t", empty, f"matrix_world[3][{r}]")]
@@ -253,7 +251,7 @@ def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.
         socket = group_out.inputs[field]
         if field == "position":
             node = _combine(tree, y, "light position")
-            if rows:
+            if rows:  # the light's matrix_world, read as the Empties' are
                 _drive_vector(node, obj, "matrix_world[3]")
                 tree.links.new(_instance_position(tree, source, rows, node.outputs[0], y),
                                socket)
