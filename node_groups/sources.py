@@ -178,7 +178,7 @@ def _instance_position(tree: bpy.types.NodeTree, source: LightSource,
     """``source.matrix_world``'s translation, composed level by level from the innermost
     Empty out: p ← M·(p − offset) + t, the offset folded into the translation by its driver
     (t − M·offset). Every input is a driven constant, so Cycles folds the chain to one
-    constant when it compiles the material (measured: no render time per sample, README)."""
+    constant when it compiles the material (measured: neither SVM stack nor render time; README)."""
     for level, empty in enumerate(reversed(source.instancers)):
         x = 800.0 * level
         placed = _rotated(tree, rows[level], position, x + 200.0, y)
