@@ -23,6 +23,8 @@ from pass_reference import stored_and_reference
 from scenes import GLScene
 from test_light_visibility import _judge as judge
 from test_light_visibility import _scene as light_visibility_scene
+from test_many_lights import _many_light_scene
+from test_term_passes import _check_passes
 
 
 def _instancer(name: str, collection: bpy.types.Collection,
@@ -298,3 +300,20 @@ def test_a_light_named_like_an_instance_is_another_light(gl):
     assert len([g for g in bpy.data.node_groups if g.name.startswith("GL Light · Lamp")]) == 2
     placed = ref.light("POINT", position=(-2.0, -3.0, 1.0), **lamp.values)
     gls.compare(gls.render(), [own.reference(), placed]).assert_matches()
+
+
+@pytest.mark.slow
+def test_instanced_lights_fit_the_svm_stack_as_lights_of_the_scene_do(gl, tmp_path):
+    """The 32 mixed lights that fit Cycles' SVM stack with term passes (40 do not), each
+    moved into a collection of its own and instanced where it stood: every pass still
+    exact, and no overflow (``exact_render`` fails on it)."""
+    s = _many_light_scene(32)
+    for i, record in enumerate(s.lights):
+        lamps = bpy.data.collections.new(f"Lamps {i}")
+        s.scene.collection.objects.unlink(record.obj)
+        lamps.objects.link(record.obj)
+        _instancer(f"Rig {i}", lamps, s.scene.collection)
+    s.scene.gl_lighting.term_passes = True
+    s.apply()
+    assert len([g for g in bpy.data.node_groups if " in Rig " in g.name]) == 32
+    _check_passes(s, "Ball", tmp_path, min_pixels=150)
