@@ -11,7 +11,10 @@ import math
 import bpy
 import exact_render
 import lambert
+import numpy as np
 import pytest
+from pass_reference import stored_and_reference
+from scenes import GLScene
 
 
 def _scene(kind: str):
@@ -59,3 +62,22 @@ def test_physical_light_follows_exposure_where_blender_has_it(gl):
     gl_look = exact_render.render(scene)
     assert physically_based.color.max() > 0.1
     lambert.assert_same_image(gl_look, physically_based)
+
+
+def test_negative_power_subtracts_per_vertex_as_the_reference_says(gl):
+    """Per vertex too (where Cycles is no judge, the corners are interpolated): a Physical
+    point light of negative power gives every corner the reference's colour with the
+    light's GL colour colour·P/(4π²) < 0, beside a positive one."""
+    gls = GLScene(16, 12)
+    gls.camera((0.0, -6.0, 0.0))
+    gls.set_scene(global_ambient=(0.1, 0.1, 0.1), clamp=False)
+    gls.scene.gl_lighting.shading = "GOURAUD"
+    material = gls.material("Mat", diffuse=(0.7, 0.5, 0.3), specular=(0.3, 0.3, 0.3),
+                            shininess=10.0)
+    ball = gls.sphere("Ball", material, radius=1.0, segments=24, rings=12)
+    gls.physical_light("POINT", (2.0, -3.0, 1.0), color=(1.0, 0.9, 0.8), power=400.0)
+    gls.physical_light("POINT", (-2.0, -3.0, 0.5), color=(0.6, 0.8, 1.0), power=-250.0)
+    gls.apply()
+    stored, expected = stored_and_reference(gls, ball.obj, "Mat", "GOURAUD")
+    assert expected.min() < -0.05  # the negative light wins somewhere
+    assert np.abs(stored - expected).max() < 1e-5
