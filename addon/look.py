@@ -32,6 +32,7 @@ from . import (
     baked_data,
     culling,
     eevee_normals,
+    instancers,
     material_tree,
     passes,
     scene_reader,
@@ -150,27 +151,41 @@ def instanced_objects(scene: bpy.types.Scene) -> set[int]:
     return found
 
 
-def object_shadings(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object]
-                    ) -> tuple[dict[str, str], list[str]]:
+@dataclass
+class ShadingPlan:
+    shadings: dict[str, str]  # object → FLAT, GOURAUD or PHONG
+    reasons: list[str]  # where FLAT/GOURAUD cannot be had, why it is lit per pixel instead
+    placement: instancers.Placement  # the collection instances that draw the per-vertex ones
+
+
+def shading_plan(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object]) -> ShadingPlan:
     """Each object's shading (its own, or the scene's), and where FLAT/GOURAUD cannot be
     had, why it is lit per pixel instead."""
-    instanced = instanced_objects(scene)
+    objects = list(objects)
     shadings, reasons = {}, []
     for obj in objects:
         shading = obj.gl_lighting.shading
         if shading == "SCENE":
             shading = scene.gl_lighting.shading
-        if shading != "PHONG":
-            if obj.type not in PER_VERTEX_TYPES:
-                reasons.append(f"'{obj.name}' (a {obj.type.lower()} takes no Geometry Nodes "
-                               "modifier)")
-                shading = "PHONG"
-            elif obj.as_pointer() in instanced:
-                reasons.append(f"'{obj.name}' (drawn as instances, which a modifier cannot "
-                               "light where each instance is)")
-                shading = "PHONG"
+        if shading != "PHONG" and obj.type not in PER_VERTEX_TYPES:
+            reasons.append(f"'{obj.name}' (a {obj.type.lower()} takes no Geometry Nodes "
+                           "modifier)")
+            shading = "PHONG"
         shadings[obj.name_full] = shading
-    return shadings, reasons
+    placement = instancers.place(scene, [o for o in objects
+                                         if shadings[o.name_full] != "PHONG"])
+    for obj in objects:
+        reason = placement.unplaced.get(obj.as_pointer())
+        if reason is not None:
+            reasons.append(f"'{obj.name}' ({reason})")
+            shadings[obj.name_full] = "PHONG"
+    return ShadingPlan(shadings, reasons, placement)
+
+
+def object_shadings(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object]
+                    ) -> tuple[dict[str, str], list[str]]:
+    decided = shading_plan(scene, objects)
+    return decided.shadings, decided.reasons
 
 
 CREATED = "gl_lighting_created"  # custom property: the GL values apply created on this ID
@@ -282,7 +297,9 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
     reading = scene_reader.read_scene(scene)
     report.warnings += reading.warnings + unreadable_values(scene, reading, materials)
     _ensure_values(scene, reading)
-    shadings, reasons = object_shadings(scene, objects)
+    decided = shading_plan(scene, objects)
+    shadings, reasons, placement = decided.shadings, decided.reasons, decided.placement
+    instancers.tag(scene, placement)
     if reasons:
         report.warnings.append("GL Lighting: lit per pixel instead of per vertex or face: "
                                + ", ".join(reasons))
@@ -297,7 +314,7 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
     users = _users(objects)
     shared = with_users_elsewhere(materials, objects)
     models: dict[object, bpy.types.NodeTree] = {}
-    attribute_group = None
+    attribute_groups: dict[tuple[bool, int], bpy.types.NodeTree] = {}
     for material in materials:
         modes = {shadings[o.name_full] for o in users.get(material.name_full, [])}
         model = None
@@ -319,9 +336,12 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
             model = models[key]
         vertex = None
         if modes - {"PHONG"}:
-            attribute_group = attribute_group or build_attribute_group(
-                reading.features.two_sided)
-            vertex = attribute_group
+            instance_slots = max((max(placement.slots(o), default=0)
+                                  for o in users.get(material.name_full, [])), default=0)
+            kind = (reading.features.two_sided, instance_slots)
+            if kind not in attribute_groups:
+                attribute_groups[kind] = build_attribute_group(*kind)
+            vertex = attribute_groups[kind]
         material_tree.apply(material, scene, model, vertex, material.name_full in shared)
     vertex_models: dict[tuple[MaterialFeatures, str], bpy.types.NodeTree] = {}
 
@@ -343,10 +363,14 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
                  if m is not None and m.name_full in features
                  else (None, vertex_model(scene_reader.default_material_features(), shading))
                  for m in (slot.material for slot in obj.material_slots)]
-        key = repr([(m.name_full if m else None, group_sockets.final_name(g))
-                    for m, g in slots])
+        instances = placement.slots(obj)
+        key = repr(([(m.name_full if m else None, group_sockets.final_name(g))
+                     for m, g in slots],
+                    [(s, [(e.name_full, c.name_full) for e, c in chain])
+                     for s, chain in sorted(instances.items())]))
         if key not in cache:
-            cache[key] = build_object_group(slots, shading, reading.features.two_sided)
+            cache[key] = build_object_group(slots, shading, reading.features.two_sided,
+                                            instances)
         vertex_shading.ensure_modifier(obj, cache[key])
     report.materials += [m.name for m in materials]
 
@@ -448,6 +472,7 @@ def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> Report:
     for obj in objects:
         vertex_shading.remove_modifier(obj)
         obj.pop(OBJECT_FLAG, None)
+    _untag_instancers(scene)
     for material in materials:
         try:
             material_tree.revert(material)
@@ -461,6 +486,14 @@ def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> Report:
     _remove_created_values(scene)
     eevee_normals.restore(scene)
     return report
+
+
+def _untag_instancers(scene: bpy.types.Scene) -> None:
+    """The slot tags of every Empty no other applied scene shows."""
+    kept = {o.as_pointer() for other in bpy.data.scenes
+            if other != scene and other.gl_lighting.is_applied for o in other.objects}
+    instancers.untag(o for o in bpy.data.objects if instancers.TAG in o
+                     and o.library is None and o.as_pointer() not in kept)
 
 
 GL_GROUP_PREFIXES = (MODEL_PREFIX, CHUNK_PREFIX, TERM_PREFIX, LIGHT_PREFIX, SCENE_PREFIX,

@@ -27,11 +27,13 @@ _STRUCTURAL = (bpy.types.Light, bpy.types.Material, bpy.types.Scene, bpy.types.C
 def signature(scene: bpy.types.Scene) -> object:
     reading = scene_reader.read_scene(scene)
     materials, objects = look.applied_objects(scene)
-    shadings, _ = look.object_shadings(scene, objects)
+    shading = look.shading_plan(scene, objects)
+    shadings = shading.shadings
     planned = look.plan(scene, reading, materials, objects, shadings)
     return (reading.features,
             tuple((s.object.name, s.mode, s.visibility) for s in reading.sources),
-            tuple(sorted(shadings.items())), scene.gl_lighting.term_passes,
+            tuple(sorted(shadings.items())), shading.placement.key(),
+            scene.gl_lighting.term_passes,
             tuple(sorted(planned.items())),
             tuple(sorted(look.with_users_elsewhere(materials, objects))),
             tuple(look.unreadable_values(scene, reading, materials)))

@@ -21,6 +21,7 @@ from .equation import model
 from .equation.expr import VECTOR, Expr, input_, inputs_of, labelled, normalize
 from .equation.parameters import MATERIAL_PARAMETERS
 from .group_sockets import SocketSpec, ensure_group, final_name, group_io
+from .instance_transform import INSTANCE_TAG, Chain, chain_transform
 from .node_builder import connect, emit, mix_colors, set_socket_value
 from .sources import GEOMETRY_TREE, SHADER_TREE, LightSource, bind_sources
 
@@ -34,6 +35,13 @@ LIT_PER_VERTEX = "gl_lighting_lit_per_vertex"
 Shading = Literal["FLAT", "GOURAUD"]
 DOMAIN = {"FLAT": "FACE", "GOURAUD": "CORNER"}
 _PARAMETERS = {p.name.capitalize(): p for p in MATERIAL_PARAMETERS}
+TRANSFORM = "Transform"  # the vertex model's input: the object-to-world matrix it lights at
+
+
+def slot_attribute(name: str, slot: int) -> str:
+    """The colour attribute of instance slot ``slot`` (0: the object where it is itself;
+    ``addon/instancers.py``)."""
+    return name if slot == 0 else f"{name}_{slot}"
 
 
 def _digest(identity: object) -> str:
@@ -68,14 +76,11 @@ def _corner_normal(tree: bpy.types.NodeTree) -> bpy.types.NodeSocket:
     return switch.outputs[0]
 
 
-def _world_surface(tree: bpy.types.NodeTree, shading: Shading) -> dict[str, object]:
-    """World-space position and normal of the evaluated point: the self object's matrix M
-    for positions, its inverse transpose for normals (so non-uniform and negative scale
-    come out right)."""
-    self_object = tree.nodes.new("GeometryNodeSelfObject")
-    info = tree.nodes.new("GeometryNodeObjectInfo")
-    info.transform_space = "ORIGINAL"
-    tree.links.new(self_object.outputs[0], info.inputs["Object"])
+def _world_surface(tree: bpy.types.NodeTree, shading: Shading,
+                   transform: bpy.types.NodeSocket) -> dict[str, object]:
+    """World-space position and normal of the evaluated point: the object-to-world
+    ``transform`` M for positions, its inverse transpose for normals (so non-uniform and
+    negative scale come out right)."""
     position = tree.nodes.new("GeometryNodeInputPosition")
     if shading == "GOURAUD":
         normal = _corner_normal(tree)
@@ -83,19 +88,28 @@ def _world_surface(tree: bpy.types.NodeTree, shading: Shading) -> dict[str, obje
         normal = tree.nodes.new("GeometryNodeInputNormal").outputs[0]
     to_world = tree.nodes.new("FunctionNodeTransformPoint")
     tree.links.new(position.outputs[0], to_world.inputs[0])
-    tree.links.new(info.outputs["Transform"], to_world.inputs[1])
+    tree.links.new(transform, to_world.inputs[1])
     inverse = tree.nodes.new("FunctionNodeInvertMatrix")
     transpose = tree.nodes.new("FunctionNodeTransposeMatrix")
-    tree.links.new(info.outputs["Transform"], inverse.inputs[0])
+    tree.links.new(transform, inverse.inputs[0])
     tree.links.new(inverse.outputs[0], transpose.inputs[0])
     normal_to_world = tree.nodes.new("FunctionNodeTransformDirection")
     tree.links.new(normal, normal_to_world.inputs[0])
     tree.links.new(transpose.outputs[0], normal_to_world.inputs[1])
-    for i, node in enumerate((self_object, info, position, to_world, inverse, transpose,
-                              normal_to_world)):
+    for i, node in enumerate((position, to_world, inverse, transpose, normal_to_world)):
         node.location = (-1400.0 + 150.0 * (i % 4), 400.0 - 200.0 * (i // 4))
     return {"position": to_world.outputs[0],
             "world_normal": _divided_by_largest_component(tree, normal_to_world.outputs[0])}
+
+
+def _own_transform(tree: bpy.types.NodeTree) -> bpy.types.NodeSocket:
+    """The self object's world matrix."""
+    self_object = tree.nodes.new("GeometryNodeSelfObject")
+    info = tree.nodes.new("GeometryNodeObjectInfo")
+    info.transform_space = "ORIGINAL"
+    tree.links.new(self_object.outputs[0], info.inputs["Object"])
+    self_object.location, info.location = (-600.0, 300.0), (-400.0, 300.0)
+    return info.outputs["Transform"]
 
 
 def _divided_by_largest_component(tree: bpy.types.NodeTree, vector) -> bpy.types.NodeSocket:
@@ -165,7 +179,7 @@ def build_vertex_model(scene: bpy.types.Scene, scene_features: model.SceneFeatur
                for _, n in sides]
     needed = inputs_of(outputs)
 
-    inputs = _material_sockets(needed)
+    inputs = [*_material_sockets(needed), SocketSpec(TRANSFORM, "matrix", "object to world")]
     name = (f"{VERTEX_PREFIX}{shading.lower()} · {len(sources)} lights · "
             + _digest((scene.name_full, scene_features, material_features,
                        [(s.object.name_full, s.mode) for s in sources], shading)))
@@ -174,8 +188,8 @@ def build_vertex_model(scene: bpy.types.Scene, scene_features: model.SceneFeatur
     group_in, group_out = group_io(tree, 0.0)
     group_in.location = (-1600.0, 600.0)
     bind: dict[str, object] = {f"m_{spec.name.lower()}": group_in.outputs[spec.name]
-                               for spec in inputs}
-    bind.update(_world_surface(tree, shading))
+                               for spec in inputs if spec.name != TRANSFORM}
+    bind.update(_world_surface(tree, shading, group_in.outputs[TRANSFORM]))
     bind.update(bind_sources(tree, scene, sources, needed, cache))
     emitted = emit(tree, outputs, bind, origin=(-400.0, 0.0))
     group_out.location.x = max((n.location.x for n in emitted.nodes), default=0.0) + 250.0
@@ -185,78 +199,119 @@ def build_vertex_model(scene: bpy.types.Scene, scene_features: model.SceneFeatur
 
 
 def build_object_group(slots: list[tuple[bpy.types.Material | None, bpy.types.NodeTree]],
-                       shading: Shading, two_sided: bool) -> bpy.types.NodeTree:
+                       shading: Shading, two_sided: bool,
+                       instances: dict[int, Chain]) -> bpy.types.NodeTree:
     """The modifier's group for a mesh whose material slots hold ``slots`` (material, its
     vertex model): each slot's model fed with that material's live values (drivers of its
     ``gl_*`` custom properties; None: GL's default material), chosen per face by material
-    index, and stored as ``gl_lighting_color`` (and ``_back``), marked ``LIT_PER_VERTEX``."""
+    index, and stored as ``gl_lighting_color`` (and ``_back``), marked ``LIT_PER_VERTEX``;
+    lit again for each collection instance (slot s → chain) that draws the object, at the
+    transform it draws it with, into the slot's own attributes (:func:`slot_attribute`)."""
     identity = [(m.name_full if m else None, final_name(g)) for m, g in slots]
+    placements = sorted((s, [(e.name_full, c.name_full) for e, c in chain])
+                        for s, chain in instances.items())
     geometry = SocketSpec("Geometry", "geometry")
     tree = ensure_group(f"{OBJECT_PREFIX}{shading.lower()} · {len(slots)} slots · "
-                        f"{_digest((identity, two_sided))}", GEOMETRY_TREE, [geometry],
-                        [geometry])
+                        f"{_digest((identity, two_sided, placements))}", GEOMETRY_TREE,
+                        [geometry], [geometry])
     group_in, group_out = group_io(tree, 0.0)
-    attributes = [FRONT, BACK] if two_sided else [FRONT]
-    colors: dict[str, list] = {a: [] for a in attributes}
-    for k, (material, vertex_model) in enumerate(slots):
-        node = tree.nodes.new("GeometryNodeGroup")
-        node.node_tree, node.location = vertex_model, (0.0, -250.0 * k)
-        node.label = material.name if material else "GL default material"
-        for socket in node.inputs:
-            parameter = _PARAMETERS[socket.name]
-            if material is None:
-                set_socket_value(socket, parameter.default)
-            elif parameter.is_color:
-                for i in range(3):
-                    drive_gl_value(socket, "default_value", i, material, parameter, i)
-            else:
-                drive_gl_value(socket, "default_value", -1, material, parameter)
-        for attribute in attributes:
-            colors[attribute].append(node.outputs[attribute])
+    own = _own_transform(tree)
+    transforms = {0: own}
+    for row, (slot, chain) in enumerate(sorted(instances.items())):
+        transforms[slot] = chain_transform(tree, chain, own, (-1200.0, -600.0 * (row + 1)))
+    sides = [FRONT, BACK] if two_sided else [FRONT]
     geometry_socket = group_in.outputs["Geometry"]
-    for s, attribute in enumerate(attributes):
-        store = tree.nodes.new("GeometryNodeStoreNamedAttribute")
-        store.data_type, store.domain = "FLOAT_COLOR", DOMAIN[shading]
-        store.inputs["Name"].default_value = attribute
-        store.location = (600.0 + 200.0 * s, 0.0)
-        tree.links.new(geometry_socket, store.inputs["Geometry"])
-        connect(tree, _select_by_material(tree, colors[attribute], 400.0),
-                store.inputs["Value"])
-        geometry_socket = store.outputs["Geometry"]
+    for row, (slot, transform) in enumerate(transforms.items()):
+        colors: dict[str, list] = {side: [] for side in sides}
+        for k, (material, vertex_model) in enumerate(slots):
+            node = tree.nodes.new("GeometryNodeGroup")
+            node.node_tree = vertex_model
+            node.location = (0.0, -250.0 * (k + len(slots) * row))
+            node.label = material.name if material else "GL default material"
+            tree.links.new(transform, node.inputs[TRANSFORM])
+            for socket in node.inputs:
+                if socket.name == TRANSFORM:
+                    continue
+                parameter = _PARAMETERS[socket.name]
+                if material is None:
+                    set_socket_value(socket, parameter.default)
+                elif parameter.is_color:
+                    for i in range(3):
+                        drive_gl_value(socket, "default_value", i, material, parameter, i)
+                else:
+                    drive_gl_value(socket, "default_value", -1, material, parameter)
+            for side in sides:
+                colors[side].append(node.outputs[side])
+        for s, side in enumerate(sides):
+            store = tree.nodes.new("GeometryNodeStoreNamedAttribute")
+            store.data_type, store.domain = "FLOAT_COLOR", DOMAIN[shading]
+            store.inputs["Name"].default_value = slot_attribute(side, slot)
+            store.location = (600.0 + 200.0 * s, -250.0 * len(slots) * row)
+            tree.links.new(geometry_socket, store.inputs["Geometry"])
+            connect(tree, _select_by_material(tree, colors[side], 400.0),
+                    store.inputs["Value"])
+            geometry_socket = store.outputs["Geometry"]
     marker = tree.nodes.new("GeometryNodeStoreNamedAttribute")
     marker.data_type, marker.domain = "FLOAT", "FACE"
     marker.inputs["Name"].default_value = LIT_PER_VERTEX
     marker.inputs["Value"].default_value = 1.0
-    marker.location = (600.0 + 200.0 * len(attributes), 0.0)
+    marker.location = (600.0 + 200.0 * len(sides), 0.0)
     tree.links.new(geometry_socket, marker.inputs["Geometry"])
     tree.links.new(marker.outputs["Geometry"], group_out.inputs["Geometry"])
     group_out.location = (1100.0, 0.0)
     return tree
 
 
-def build_attribute_group(two_sided: bool) -> bpy.types.NodeTree:
-    """The shader side of GOURAUD/FLAT: the stored colour, front or back by facing, and
-    whether the geometry carries it (1) or not (0)."""
-    name = ATTRIBUTE_PREFIX + (" · two-sided" if two_sided else "")
+def _instance_colors(tree: bpy.types.NodeTree, name: str, slots: int,
+                     y: float) -> bpy.types.NodeSocket:
+    """The stored colour ``name`` of the slot the instancer's tag names (0 where the object
+    is drawn itself: the instancer's property falls back to the object's, absent)."""
+    own = tree.nodes.new("ShaderNodeAttribute")
+    own.attribute_type, own.attribute_name = "GEOMETRY", name
+    own.location = (0.0, y)
+    color = own.outputs["Color"]
+    if not slots:
+        return color
+    tag = tree.nodes.new("ShaderNodeAttribute")
+    tag.attribute_type, tag.attribute_name = "INSTANCER", INSTANCE_TAG
+    tag.location = (-200.0, y)
+    for slot in range(1, slots + 1):
+        stored = tree.nodes.new("ShaderNodeAttribute")
+        stored.attribute_type, stored.attribute_name = "GEOMETRY", slot_attribute(name, slot)
+        is_slot = tree.nodes.new("ShaderNodeMath")
+        is_slot.operation = "COMPARE"
+        tree.links.new(tag.outputs["Fac"], is_slot.inputs[0])
+        is_slot.inputs[1].default_value, is_slot.inputs[2].default_value = slot, 0.5
+        mix = tree.nodes.new("ShaderNodeMix")
+        color = mix_colors(tree, mix, is_slot.outputs[0], color, stored.outputs["Color"])
+        for i, node in enumerate((stored, is_slot, mix)):
+            node.location = (200.0 * slot, y - 150.0 * (i + 1))
+    return color
+
+
+def build_attribute_group(two_sided: bool, instance_slots: int = 0) -> bpy.types.NodeTree:
+    """The shader side of GOURAUD/FLAT: the stored colour (of the instance's slot, for
+    ``instance_slots`` slots), front or back by facing, and whether the geometry carries it
+    (1) or not (0)."""
+    name = (ATTRIBUTE_PREFIX + (" · two-sided" if two_sided else "")
+            + (f" · {instance_slots} instance slots" if instance_slots else ""))
     tree = ensure_group(name, SHADER_TREE, [], [
         SocketSpec("Color", "color", "GL lit colour"),
         SocketSpec(LIT_PER_VERTEX, "float", "1 where the geometry carries the colour")])
-    _, group_out = group_io(tree, 400.0)
+    _, group_out = group_io(tree, 400.0 + 200.0 * instance_slots)
     marker = tree.nodes.new("ShaderNodeAttribute")
     marker.attribute_type, marker.attribute_name = "GEOMETRY", LIT_PER_VERTEX
     marker.location = (0.0, -500.0)
     tree.links.new(marker.outputs["Fac"], group_out.inputs[LIT_PER_VERTEX])
-    front = tree.nodes.new("ShaderNodeAttribute")
-    front.attribute_type, front.attribute_name = "GEOMETRY", FRONT
+    front = _instance_colors(tree, FRONT, instance_slots, 0.0)
     if not two_sided:
-        tree.links.new(front.outputs["Color"], group_out.inputs["Color"])
+        tree.links.new(front, group_out.inputs["Color"])
         return tree
-    back = tree.nodes.new("ShaderNodeAttribute")
-    back.attribute_type, back.attribute_name = "GEOMETRY", BACK
+    back = _instance_colors(tree, BACK, instance_slots, -250.0 - 450.0 * instance_slots)
     geometry = tree.nodes.new("ShaderNodeNewGeometry")
     mix = tree.nodes.new("ShaderNodeMix")
-    result = mix_colors(tree, mix, geometry.outputs["Backfacing"], front.outputs["Color"],
-                        back.outputs["Color"])
+    result = mix_colors(tree, mix, geometry.outputs["Backfacing"], front, back)
     tree.links.new(result, group_out.inputs["Color"])
-    back.location, geometry.location, mix.location = (0.0, -250.0), (0.0, 250.0), (220.0, 0.0)
+    geometry.location = (0.0, 250.0)
+    mix.location = (220.0 + 200.0 * instance_slots, 0.0)
     return tree

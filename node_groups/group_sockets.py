@@ -15,10 +15,11 @@ import bpy
 
 MAX_NAME_BYTES = 63  # Blender cuts data-block names longer than this (UTF-8 bytes)
 
-SocketKind = Literal["float", "vector", "color", "geometry"]
+SocketKind = Literal["float", "vector", "color", "geometry", "matrix"]
 
 _SOCKET_TYPES = {"float": "NodeSocketFloat", "vector": "NodeSocketVector",
-                 "color": "NodeSocketColor", "geometry": "NodeSocketGeometry"}
+                 "color": "NodeSocketColor", "geometry": "NodeSocketGeometry",
+                 "matrix": "NodeSocketMatrix"}
 
 
 @dataclass(frozen=True)

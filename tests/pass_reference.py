@@ -36,19 +36,21 @@ def compare_by_passes(gls: GLScene, render: exact_render.Render, material: str,
     return error[~edge], compared
 
 
-def _stored(mesh, domain: str) -> np.ndarray:
-    attribute = mesh.attributes["gl_lighting_color"]
+def _stored(mesh, domain: str, name: str) -> np.ndarray:
+    attribute = mesh.attributes[name]
     assert attribute.domain == domain
     got = np.zeros(len(attribute.data) * 4, dtype=np.float32)
     attribute.data.foreach_get("color", got)
     return got.reshape(-1, 4)[:, :3].astype(np.float64)
 
 
-def stored_and_reference(gls: GLScene, obj: bpy.types.Object, material: str, shading: str
+def stored_and_reference(gls: GLScene, obj: bpy.types.Object, material: str, shading: str,
+                         matrix=None, attribute: str = "gl_lighting_color"
                          ) -> tuple[np.ndarray, np.ndarray]:
-    """(stored colour, reference) of ``obj``'s evaluated mesh lit as a front face: at every
-    face corner with its corner normal (GOURAUD), or at every face centre, the mean of its
-    corners, with the face normal (FLAT)."""
+    """(stored colour ``attribute``, reference) of ``obj``'s evaluated mesh lit as a front
+    face at the world ``matrix`` (default: the object's own): at every face corner with its
+    corner normal (GOURAUD), or at every face centre, the mean of its corners, with the
+    face normal (FLAT)."""
     mesh = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh()
     vertices = np.array([v.co for v in mesh.vertices])
     if shading == "GOURAUD":
@@ -57,7 +59,7 @@ def stored_and_reference(gls: GLScene, obj: bpy.types.Object, material: str, sha
     else:
         points = np.array([vertices[list(p.vertices)].mean(axis=0) for p in mesh.polygons])
         normals = np.array([p.normal for p in mesh.polygons])
-    m = np.array(obj.matrix_world)
+    m = np.array(obj.matrix_world if matrix is None else matrix)
     points = points @ m[:3, :3].T + m[:3, 3]
     normals = normals @ np.linalg.inv(m[:3, :3])  # inverse transpose, row vectors
     lights, materials, scene = gls.reference_dicts()
@@ -65,10 +67,35 @@ def stored_and_reference(gls: GLScene, obj: bpy.types.Object, material: str, sha
     expected = ref.shade(points, normals, np.zeros(len(points), dtype=bool),
                          eye=np.array(camera.translation), view_axis=np.array(camera.col[2][:3]),
                          lights=lights, material=materials[material], scene=scene)
-    return _stored(mesh, "CORNER" if shading == "GOURAUD" else "FACE"), expected
+    return _stored(mesh, "CORNER" if shading == "GOURAUD" else "FACE", attribute), expected
 
 
 def corner_reference(gls: GLScene, obj: bpy.types.Object, material: str
                      ) -> tuple[np.ndarray, np.ndarray]:
     """(stored GOURAUD colour, reference) at every face corner of ``obj``."""
     return stored_and_reference(gls, obj, material, "GOURAUD")
+
+
+def interpolated(obj: bpy.types.Object, corners: np.ndarray, points: np.ndarray,
+                 matrix=None) -> np.ndarray:
+    """Σ λ_k c_k at each point, with λ its barycentric coordinates in the triangle of the
+    (planar-faced) object at world ``matrix`` (default: its own) that holds it: what Gouraud
+    shading draws. NaN where no triangle holds the point."""
+    mesh = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh()
+    m = np.array(obj.matrix_world if matrix is None else matrix)
+    world = np.array([v.co for v in mesh.vertices]) @ m[:3, :3].T + m[:3, 3]
+    out = np.full((len(points), 3), np.nan)
+    for triangle in mesh.loop_triangles:
+        loops = list(triangle.loops)
+        a, b, c = world[[mesh.loops[i].vertex_index for i in loops]]
+        e1, e2, q = b - a, c - a, points - a
+        d11, d12, d22 = e1 @ e1, e1 @ e2, e2 @ e2
+        det = d11 * d22 - d12 * d12
+        l1 = (d22 * (q @ e1) - d12 * (q @ e2)) / det
+        l2 = (d11 * (q @ e2) - d12 * (q @ e1)) / det
+        weights = np.stack([1 - l1 - l2, l1, l2], axis=-1)
+        normal = np.cross(e1, e2) / np.linalg.norm(np.cross(e1, e2))
+        inside = (weights >= -1e-6).all(axis=1) & np.isnan(out[:, 0]) \
+            & (np.abs(q @ normal) < 1e-4)
+        out[inside] = weights[inside] @ corners[loops]
+    return out

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import bpy
 import numpy as np
-from pass_reference import corner_reference
+from pass_reference import corner_reference, interpolated
 from scenes import GLScene
 
 CORNER_TOLERANCE = 1e-5
@@ -30,27 +30,6 @@ def _scene() -> tuple[GLScene, bpy.types.Material, object, object]:
     return gls, material, plane, sphere
 
 
-def _interpolated(obj: bpy.types.Object, corners: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """Σ λ_k c_k at each point, with λ its barycentric coordinates in the (planar) object's
-    triangle that holds it: what Gouraud shading draws."""
-    mesh = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh()
-    m = np.array(obj.matrix_world)
-    world = np.array([v.co for v in mesh.vertices]) @ m[:3, :3].T + m[:3, 3]
-    out = np.full((len(points), 3), np.nan)
-    for triangle in mesh.loop_triangles:
-        loops = list(triangle.loops)
-        a, b, c = world[[mesh.loops[i].vertex_index for i in loops]]
-        e1, e2, q = b - a, c - a, points - a
-        d11, d12, d22 = e1 @ e1, e1 @ e2, e2 @ e2
-        det = d11 * d22 - d12 * d12
-        l1 = (d22 * (q @ e1) - d12 * (q @ e2)) / det
-        l2 = (d11 * (q @ e2) - d12 * (q @ e1)) / det
-        weights = np.stack([1 - l1 - l2, l1, l2], axis=-1)
-        inside = (weights >= -1e-6).all(axis=1) & np.isnan(out[:, 0])
-        out[inside] = weights[inside] @ corners[loops]
-    return out
-
-
 def _pixels(part, render) -> np.ndarray:
     h, w = render.covered.shape
     return render.covered & part.contains(render.position.reshape(-1, 3)).reshape(h, w)
@@ -64,7 +43,7 @@ def _check_gouraud(gls: GLScene, part, render) -> np.ndarray:
     assert np.ptp(expected, axis=0).max() > 0.1  # the corners differ
     mask = _pixels(part, render)
     assert mask.sum() > 200
-    drawn = _interpolated(part.obj, expected, render.position[mask])
+    drawn = interpolated(part.obj, expected, render.position[mask])
     assert not np.isnan(drawn).any()
     assert np.abs(render.color[mask] - drawn).max() <= CORNER_TOLERANCE
     return drawn
