@@ -44,7 +44,10 @@ class Placement:
 
     def key(self) -> tuple:
         """What the built trees depend on (for the live rebuild's signature)."""
-        return tuple(sorted((empty.name_full, slot) for empty, slot in self.tags.values()))
+        return (tuple(sorted((empty.name_full, slot) for empty, slot in self.tags.values())),
+                tuple(sorted((pointer, slot, tuple((e.name_full, c.name_full) for e, c in chain))
+                             for pointer, slots in self.chains.items()
+                             for slot, chain in slots.items())))
 
 
 def _instancers(scene: bpy.types.Scene) -> list[bpy.types.Object]:

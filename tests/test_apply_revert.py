@@ -57,7 +57,7 @@ def assert_shading_modifier(obj, shading: str) -> None:
 
 def assert_lit_objects(shading: str, per_pixel: tuple[str, ...] = ()) -> None:
     """Every mesh object showing a GL material carries the shading modifier iff GOURAUD/FLAT,
-    except those lit per pixel whatever the shading (instanced ones)."""
+    except those named lit per pixel whatever the shading."""
     for obj in bpy.data.objects:
         if obj.type == "MESH" and any(s.material is not None and BACKUP in s.material
                                       for s in obj.material_slots):
@@ -396,8 +396,8 @@ def test_selected_only_touches_only_the_selected_objects_materials(gl):
 @pytest.mark.parametrize("shading", ("PHONG", "GOURAUD"))
 def test_instanced_collection(gl, shading):
     """Objects shown through a collection instance render in the scene: their materials get
-    the GL look too (once, even if the collection is also in the scene), and revert restores
-    them."""
+    the GL look too (once, even if the collection is also in the scene), lit per vertex
+    for each instance (the Empties carry their slots), and revert restores them."""
     scene = td.basic_scene()
     scene.gl_lighting.shading = shading
     instanced = td.make_textured("Instanced")
@@ -413,7 +413,9 @@ def test_instanced_collection(gl, shading):
     td.add_mesh_object("Plain", plain)
     before = snapshot()
     apply()
-    assert_lit_objects(shading, per_pixel=("Prop",))
+    assert_lit_objects(shading)
+    slots = sorted(o.get("_gl_lighting_instance", 0) for o in bpy.data.objects)
+    assert slots == ([0] * 4 + [1, 2] if shading == "GOURAUD" else [0] * 6), slots
     _one_set_of_nodes(plain)
     _one_set_of_nodes(instanced)
     revert()
@@ -434,7 +436,7 @@ def test_collection_both_linked_and_instanced(gl, shading):
     scene.collection.objects.link(empty)
     before = snapshot()
     apply()
-    assert_lit_objects(shading, per_pixel=("Prop",))
+    assert_lit_objects(shading)
     _one_set_of_nodes(material)
     revert()
     td.assert_same(before, snapshot())

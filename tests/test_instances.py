@@ -166,8 +166,10 @@ def test_collection_instances_are_lit_where_they_are(gl, shading):
     assert len(np.unique(render.color[compared].round(3), axis=0)) >= 8  # faces differ
 
 
-def _point_lit_scene() -> tuple[GLScene, bpy.types.Object, dict[str, bpy.types.Object]]:
+def _point_lit_scene(two_sided: bool = True
+                     ) -> tuple[GLScene, bpy.types.Object, dict[str, bpy.types.Object]]:
     gls = _scene(72, 48)
+    gls.set_scene(two_sided=two_sided)
     gls.scene.gl_lighting.shading = "GOURAUD"
     gls.light("POINT", (0.5, -4.0, 2.5), diffuse=(0.9, 0.8, 0.7), specular=(1.0, 1.0, 1.0),
               quadratic=0.02)
@@ -183,8 +185,9 @@ def _check_gouraud(gls, cube, empties) -> None:
     not the per-pixel look."""
     references = _check_corners(gls, cube, "GOURAUD", empties)
     render = gls.render()
-    error, compared = compare_by_passes(gls, render, "Cube")
-    assert error.max() > 1e-3  # per vertex is not per pixel here
+    if gls.settings["two_sided"]:  # (the pass reference needs it)
+        error, compared = compare_by_passes(gls, render, "Cube")
+        assert error.max() > 1e-3  # per vertex is not per pixel here
     covered = render.covered
     for name, matrix in _instance_matrices(cube).items():
         mask = covered & _inside(matrix, render.position, edge=1e-3)
@@ -194,14 +197,26 @@ def _check_gouraud(gls, cube, empties) -> None:
         assert np.abs(render.color[mask] - drawn).max() <= CORNER_TOLERANCE, name
 
 
-def test_gouraud_instances_are_lit_per_vertex_and_follow_a_moved_empty(gl):
-    gls, cube, empties = _point_lit_scene()
+@pytest.mark.parametrize("two_sided", [True, False])
+def test_gouraud_instances_are_lit_per_vertex_and_follow_a_moved_empty(gl, two_sided):
+    gls, cube, empties = _point_lit_scene(two_sided)
     gl.addon.look.apply(gls.scene)
     _check_gouraud(gls, cube, empties)
     empties["A"].location.x += 0.7  # no Apply: the drivers carry it
     empties["C"].rotation_euler.z += 0.5
     bpy.data.collections["Nested"].instance_offset.z -= 0.4
     _check_gouraud(gls, cube, empties)
+
+
+def test_an_empty_added_after_apply_gets_its_slot_at_the_rebuild(gl):
+    gls, cube, empties = _point_lit_scene()
+    gl.addon.look.apply(gls.scene)
+    gl.addon.sync.remember(gls.scene)
+    empties["D"] = _empty("D", bpy.data.collections["Source"], gls.scene.collection,
+                          (1.0, -1.0, -1.0), (5.0, 50.0, 0.0), (0.6, 0.6, 0.6))
+    gl.addon.sync.refresh(gls.scene)  # (or the update handler, which evaluation runs)
+    assert sorted(int(e[TAG]) for e in empties.values()) == [1, 2, 3, 4]
+    _check_corners(gls, cube, "GOURAUD", empties)
 
 
 def test_instances_render_the_same_without_the_addon_and_revert_restores(gl, tmp_path):
