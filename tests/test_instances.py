@@ -73,12 +73,14 @@ def _instances(gls: GLScene, material: bpy.types.Material
     return cube, empties
 
 
+ITSELF = "itself"  # the cube drawn where it is, not as an instance
+
+
 def _instance_matrices(cube: bpy.types.Object) -> dict[str, np.ndarray]:
-    """Where Blender draws the cube, by its top-level instancer."""
+    """Where Blender draws the cube, by its top-level instancer (or ``ITSELF``)."""
     depsgraph = bpy.context.evaluated_depsgraph_get()
-    return {i.parent.original.name: np.array(i.matrix_world)
-            for i in depsgraph.object_instances
-            if i.is_instance and i.object.original == cube}
+    return {i.parent.original.name if i.is_instance else ITSELF: np.array(i.matrix_world)
+            for i in depsgraph.object_instances if i.object.original == cube}
 
 
 def _inside(matrix: np.ndarray, points: np.ndarray, edge: float = 0.0) -> np.ndarray:
@@ -90,15 +92,15 @@ def _inside(matrix: np.ndarray, points: np.ndarray, edge: float = 0.0) -> np.nda
 
 
 def _check_corners(gls, cube, shading: str, empties) -> dict[str, np.ndarray]:
-    """Each instance's stored colours are the reference's at its transform; returns them."""
+    """Each instance's stored colours (and those of the cube drawn itself, if it is) are the
+    reference's at its transform; returns them."""
     matrices = _instance_matrices(cube)
-    assert sorted(matrices) == sorted(empties)
+    assert set(matrices) - {ITSELF} == set(empties)
     references = {}
-    for name, empty in empties.items():
-        slot = int(empty[TAG])
+    for name, matrix in matrices.items():
+        slot = 0 if name == ITSELF else int(empties[name][TAG])
         attribute = "gl_lighting_color" + (f"_{slot}" if slot else "")
-        got, expected = stored_and_reference(gls, cube, "Cube", shading, matrices[name],
-                                             attribute)
+        got, expected = stored_and_reference(gls, cube, "Cube", shading, matrix, attribute)
         assert np.abs(got - expected).max() <= CORNER_TOLERANCE, name
         references[name] = expected
     return references
@@ -166,8 +168,10 @@ def test_collection_instances_are_lit_where_they_are(gl, shading):
     assert len(np.unique(render.color[compared].round(3), axis=0)) >= 8  # faces differ
 
 
-def _point_lit_scene(two_sided: bool = True
+def _point_lit_scene(two_sided: bool = True, itself: bool = False
                      ) -> tuple[GLScene, bpy.types.Object, dict[str, bpy.types.Object]]:
+    """``itself``: the source collection is in the scene too, so the cube is also drawn
+    where it is."""
     gls = _scene(72, 48)
     gls.set_scene(two_sided=two_sided)
     gls.scene.gl_lighting.shading = "GOURAUD"
@@ -176,7 +180,10 @@ def _point_lit_scene(two_sided: bool = True
     material = gls.material("Cube", diffuse=(0.7, 0.5, 0.4), specular=(0.8, 0.8, 0.8),
                             shininess=10.0)
     cube, empties = _instances(gls, material)
-    bpy.data.collections["Source"].instance_offset = (0.2, 0.1, -0.3)
+    source = bpy.data.collections["Source"]
+    source.instance_offset = (0.2, 0.1, -0.3)
+    if itself:
+        gls.scene.collection.children.link(source)
     return gls, cube, empties
 
 
@@ -197,10 +204,11 @@ def _check_gouraud(gls, cube, empties) -> None:
         assert np.abs(render.color[mask] - drawn).max() <= CORNER_TOLERANCE, name
 
 
-@pytest.mark.parametrize("two_sided", [True, False])
-def test_gouraud_instances_are_lit_per_vertex_and_follow_a_moved_empty(gl, two_sided):
-    gls, cube, empties = _point_lit_scene(two_sided)
+@pytest.mark.parametrize(("two_sided", "itself"), [(True, False), (False, True)])
+def test_gouraud_instances_are_lit_per_vertex_and_follow_a_moved_empty(gl, two_sided, itself):
+    gls, cube, empties = _point_lit_scene(two_sided, itself)
     gl.addon.look.apply(gls.scene)
+    assert (ITSELF in _instance_matrices(cube)) == itself
     _check_gouraud(gls, cube, empties)
     empties["A"].location.x += 0.7  # no Apply: the drivers carry it
     empties["C"].rotation_euler.z += 0.5
@@ -229,6 +237,9 @@ def test_instances_render_the_same_without_the_addon_and_revert_restores(gl, tmp
     info = run_without_addon(blend, tmp_path / "there.exr", tmp_path / "resaved.blend",
                              tmp_path / "empty-user")
     assert not info["registered"]
+    assert all(d["valid"] and d["simple"] for d in info["drivers"]), info["drivers"]
+    assert any(d["tree"].startswith("GL Vertex Object") and d["expression"].startswith("t-")
+               for d in info["drivers"])  # an instance's translation, offset included
     there = exact_render.read_render(tmp_path / "there.exr")
     np.testing.assert_array_equal(there.alpha, here.alpha)
     assert np.abs(there.color - here.color).max() <= 1e-6
