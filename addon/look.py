@@ -137,8 +137,8 @@ def _check_owner(scene: bpy.types.Scene, material: bpy.types.Material) -> None:
 
 def instanced_objects(scene: bpy.types.Scene) -> set[int]:
     """Objects (as pointers) the scene draws as instances: of collections, of Geometry Nodes
-    or particles. A modifier runs once on the source, before it is instanced, so what it
-    computes is where the source is, not where each instance is."""
+    or particles. They are drawn elsewhere than where they are, so culling, which bounds
+    the objects where they are, leaves their materials alone."""
     collections = [o.instance_collection for o in scene_reader.scene_objects(scene)
                    if o.instance_type == "COLLECTION" and o.instance_collection is not None]
     found = {obj.as_pointer() for c in collections for obj in c.all_objects}

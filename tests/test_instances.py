@@ -273,6 +273,26 @@ def test_more_instances_than_slots_are_lit_per_pixel(gl):
     assert error.max() <= PIXEL_TOLERANCE
 
 
+def test_an_object_one_empty_draws_twice_is_lit_per_pixel(gl):
+    """Through two nested Empties one top-level Empty draws the cube twice: the instancer's
+    tag cannot tell the two apart."""
+    gls = _scene(32, 24)
+    gls.scene.gl_lighting.shading = "GOURAUD"
+    gls.light("SUN", toward=(0.4, -0.8, 0.6))
+    source = bpy.data.collections.new("Source")
+    cube = _cube("Cube", gls.material("Cube"), source)
+    pair = bpy.data.collections.new("Pair")
+    for x in (-1.0, 1.0):
+        _empty(f"Inner {x}", source, pair, (x, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
+    _empty("Top", pair, gls.scene.collection, (0.0, 0.0, 0.0), (0.0, 0.0, 30.0),
+           (1.0, 1.0, 1.0))
+    report = gl.addon.look.apply(gls.scene)
+    notes = [w for w in report.warnings if "per pixel" in w]
+    assert len(notes) == 1 and "'Cube' (drawn 2 times by the instance 'Top')" in notes[0]
+    assert gl.addon.vertex_shading.modifier(cube) is None
+    assert not [o.name for o in bpy.data.objects if TAG in o]
+
+
 @pytest.mark.slow
 def test_eevee_reads_the_slot_of_every_instance(gl, tmp_path):
     """EEVEE binds each slot's two colours (two-sided) up to the last slot and reads each
