@@ -227,10 +227,16 @@ def test_an_empty_added_after_apply_gets_its_slot_at_the_rebuild(gl):
     _check_corners(gls, cube, "GOURAUD", empties)
 
 
-def test_instances_render_the_same_without_the_addon_and_revert_restores(gl, tmp_path):
+def test_instances_reapply_render_without_the_addon_and_revert_exactly(gl, tmp_path):
     gls, cube, empties = _point_lit_scene()
+    td.settle()
     before = td.dump_file()
     gl.addon.look.apply(gls.scene)
+    td.settle()
+    applied = td.dump_file()
+    gl.addon.look.apply(gls.scene)
+    td.settle()
+    td.assert_same(applied, td.dump_file(), "apply again")
     here = exact_render.render(gls.scene, tmp_path / "here.exr")
     blend = tmp_path / "instances.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
@@ -244,6 +250,7 @@ def test_instances_render_the_same_without_the_addon_and_revert_restores(gl, tmp
     np.testing.assert_array_equal(there.alpha, here.alpha)
     assert np.abs(there.color - here.color).max() <= 1e-6
     gl.addon.look.revert(bpy.context.scene)
+    td.settle()
     td.assert_same(before, td.dump_file(), "revert")
     assert not [o.name for o in bpy.data.objects if TAG in o]
 
