@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import bpy
 
 from ..node_groups.instance_transform import INSTANCE_TAG as TAG
-from ..node_groups.instance_transform import Chain
+from ..node_groups.instance_transform import Chain, chain_identity
 
 MAX_SLOTS = 4
 
@@ -45,7 +45,7 @@ class Placement:
     def key(self) -> tuple:
         """What the built trees depend on (for the live rebuild's signature)."""
         return (tuple(sorted((empty.name_full, slot) for empty, slot in self.tags.values())),
-                tuple(sorted((pointer, slot, tuple((e.name_full, c.name_full) for e, c in chain))
+                tuple(sorted((pointer, slot, chain_identity(chain))
                              for pointer, slots in self.chains.items()
                              for slot, chain in slots.items())))
 

@@ -26,6 +26,7 @@ from ..node_groups.geometry_model import (
     build_object_group,
     build_vertex_model,
 )
+from ..node_groups.instance_transform import chain_identity
 from ..node_groups.shader_model import CHUNK_PREFIX, MODEL_PREFIX, TERM_PREFIX, build_model_group
 from ..node_groups.sources import LIGHT_PREFIX, SCENE_PREFIX
 from . import (
@@ -366,8 +367,7 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
         instances = placement.slots(obj)
         key = repr(([(m.name_full if m else None, group_sockets.final_name(g))
                      for m, g in slots],
-                    [(s, [(e.name_full, c.name_full) for e, c in chain])
-                     for s, chain in sorted(instances.items())]))
+                    [(s, chain_identity(chain)) for s, chain in sorted(instances.items())]))
         if key not in cache:
             cache[key] = build_object_group(slots, shading, reading.features.two_sided,
                                             instances)

@@ -21,7 +21,7 @@ from .equation import model
 from .equation.expr import VECTOR, Expr, input_, inputs_of, labelled, normalize
 from .equation.parameters import MATERIAL_PARAMETERS
 from .group_sockets import SocketSpec, ensure_group, final_name, group_io
-from .instance_transform import INSTANCE_TAG, Chain, chain_transform
+from .instance_transform import INSTANCE_TAG, Chain, chain_identity, chain_transform
 from .node_builder import connect, emit, mix_colors, set_socket_value
 from .sources import GEOMETRY_TREE, SHADER_TREE, LightSource, bind_sources
 
@@ -198,6 +198,34 @@ def build_vertex_model(scene: bpy.types.Scene, scene_features: model.SceneFeatur
     return tree
 
 
+def _lit_by_material(tree: bpy.types.NodeTree,
+                     slots: list[tuple[bpy.types.Material | None, bpy.types.NodeTree]],
+                     transform: bpy.types.NodeSocket, sides: list[str],
+                     y: float) -> dict[str, list]:
+    """Each material slot's vertex model lit at ``transform``, fed with the material's live
+    values: its colour fields per side, in slot order."""
+    colors: dict[str, list] = {side: [] for side in sides}
+    for k, (material, vertex_model) in enumerate(slots):
+        node = tree.nodes.new("GeometryNodeGroup")
+        node.node_tree, node.location = vertex_model, (0.0, y - 250.0 * k)
+        node.label = material.name if material else "GL default material"
+        tree.links.new(transform, node.inputs[TRANSFORM])
+        for socket in node.inputs:
+            if socket.name == TRANSFORM:
+                continue
+            parameter = _PARAMETERS[socket.name]
+            if material is None:
+                set_socket_value(socket, parameter.default)
+            elif parameter.is_color:
+                for i in range(3):
+                    drive_gl_value(socket, "default_value", i, material, parameter, i)
+            else:
+                drive_gl_value(socket, "default_value", -1, material, parameter)
+        for side in sides:
+            colors[side].append(node.outputs[side])
+    return colors
+
+
 def build_object_group(slots: list[tuple[bpy.types.Material | None, bpy.types.NodeTree]],
                        shading: Shading, two_sided: bool,
                        instances: dict[int, Chain]) -> bpy.types.NodeTree:
@@ -208,8 +236,7 @@ def build_object_group(slots: list[tuple[bpy.types.Material | None, bpy.types.No
     lit again for each collection instance (slot s → chain) that draws the object, at the
     transform it draws it with, into the slot's own attributes (:func:`slot_attribute`)."""
     identity = [(m.name_full if m else None, final_name(g)) for m, g in slots]
-    placements = sorted((s, [(e.name_full, c.name_full) for e, c in chain])
-                        for s, chain in instances.items())
+    placements = sorted((s, chain_identity(chain)) for s, chain in instances.items())
     geometry = SocketSpec("Geometry", "geometry")
     tree = ensure_group(f"{OBJECT_PREFIX}{shading.lower()} · {len(slots)} slots · "
                         f"{_digest((identity, two_sided, placements))}", GEOMETRY_TREE,
@@ -222,26 +249,7 @@ def build_object_group(slots: list[tuple[bpy.types.Material | None, bpy.types.No
     sides = [FRONT, BACK] if two_sided else [FRONT]
     geometry_socket = group_in.outputs["Geometry"]
     for row, (slot, transform) in enumerate(transforms.items()):
-        colors: dict[str, list] = {side: [] for side in sides}
-        for k, (material, vertex_model) in enumerate(slots):
-            node = tree.nodes.new("GeometryNodeGroup")
-            node.node_tree = vertex_model
-            node.location = (0.0, -250.0 * (k + len(slots) * row))
-            node.label = material.name if material else "GL default material"
-            tree.links.new(transform, node.inputs[TRANSFORM])
-            for socket in node.inputs:
-                if socket.name == TRANSFORM:
-                    continue
-                parameter = _PARAMETERS[socket.name]
-                if material is None:
-                    set_socket_value(socket, parameter.default)
-                elif parameter.is_color:
-                    for i in range(3):
-                        drive_gl_value(socket, "default_value", i, material, parameter, i)
-                else:
-                    drive_gl_value(socket, "default_value", -1, material, parameter)
-            for side in sides:
-                colors[side].append(node.outputs[side])
+        colors = _lit_by_material(tree, slots, transform, sides, -250.0 * len(slots) * row)
         for s, side in enumerate(sides):
             store = tree.nodes.new("GeometryNodeStoreNamedAttribute")
             store.data_type, store.domain = "FLOAT_COLOR", DOMAIN[shading]

@@ -21,6 +21,11 @@ INSTANCE_TAG = "_gl_lighting_instance"
 Chain = tuple[tuple[bpy.types.Object, bpy.types.Collection], ...]
 
 
+def chain_identity(chain: Chain) -> tuple[tuple[str, str], ...]:
+    """The chain by names: what a group built for it is identified by."""
+    return tuple((empty.name_full, collection.name_full) for empty, collection in chain)
+
+
 def _factor(tree: bpy.types.NodeTree, empty: bpy.types.Object,
             collection: bpy.types.Collection, location: tuple[float, float]) -> bpy.types.Node:
     """E · T(−offset) as a Combine Matrix node: E's 3×3 part as it is, its translation
