@@ -151,7 +151,8 @@ def test_instanced_spot_against_the_reference(gl):
     gls.apply()
     for frame in (1, 2):
         lights = placed(frame)  # sets the frame: the modifier evaluates there
-        stored, expected = stored_and_reference(gls, ball.obj, "Shiny", "GOURAUD", lights)
+        stored, expected = stored_and_reference(gls, ball.obj, "Shiny", "GOURAUD",
+                                                 lights=lights)
         assert np.abs(stored - expected).max() < 1e-5
 
 
