@@ -89,7 +89,8 @@ def light_facts(source: LightSource) -> LightFacts:
             "constant_attenuation", "linear_attenuation", "quadratic_attenuation"))
         exponent = storage.get_value(light, _LIGHT["spot_exponent"])
     return LightFacts(colors, None if light.type == "SUN" else k, exponent,  # type: ignore[arg-type]
-                      any(map(_animated, (source.object, light, *source.instancers))))
+                      any(map(_animated, (source.object, light,
+                                          *(empty for empty, _ in source.instancers)))))
 
 
 def _attenuation_max(facts: LightFacts, distance: float) -> float:

@@ -15,6 +15,7 @@ from ..node_groups.equation.parameters import (
     Parameter,
     by_name,
 )
+from ..node_groups.instance_transform import Chain
 from ..node_groups.sources import LightSource
 from ..node_groups.visibility import Visibility, collection_paths, is_excluded
 from . import storage
@@ -131,7 +132,7 @@ _MAX_INSTANCE_DEPTH = 8  # Blender's own limit of nested instancing (MAX_DUPLI_R
 @dataclass(frozen=True)
 class InstancedLight:
     light: bpy.types.Object
-    instancers: tuple[bpy.types.Object, ...]  # the Empties it is seen through, outermost first
+    instancers: Chain  # the collection instances it is seen through, outermost first
     gates: tuple[bpy.types.ID, ...]  # what must not be hidden from renders for it to render
 
 
@@ -173,9 +174,8 @@ def instanced_lights(scene: bpy.types.Scene) -> list[InstancedLight]:
                 for obj in collection.all_objects)
         return holds_lights[key]
 
-    def visit(collection: bpy.types.Collection, chain: tuple[bpy.types.Object, ...],
-              gates: tuple[bpy.types.ID, ...]) -> None:
-        for obj, path in _shown(collection):
+    def visit(chain: Chain, gates: tuple[bpy.types.ID, ...]) -> None:
+        for obj, path in _shown(chain[-1][1]):
             if not _may_be_on(obj, "hide_render", not obj.hide_render):
                 continue
             if obj.type == "LIGHT":
@@ -183,14 +183,15 @@ def instanced_lights(scene: bpy.types.Scene) -> list[InstancedLight]:
             elif (obj.instance_type == "COLLECTION" and obj.instance_collection is not None
                   and len(chain) < _MAX_INSTANCE_DEPTH
                   and may_hold_lights(obj.instance_collection)):
-                visit(obj.instance_collection, (*chain, obj), (*gates, *path, obj))
+                visit((*chain, (obj, obj.instance_collection)), (*gates, *path, obj))
 
     for top in scene.objects:
         if (top.instance_type == "COLLECTION" and top.instance_collection is not None
                 and may_hold_lights(top.instance_collection)
                 and light_visibility(scene, top) is not None):
-            visit(top.instance_collection, (top,), (top,))
-    return sorted(found, key=lambda i: [o.name for o in (*i.instancers, i.light)])
+            visit(((top, top.instance_collection),), (top,))
+    return sorted(found, key=lambda i: [o.name for o in (*(e for e, _ in i.instancers),
+                                                         i.light)])
 
 
 def _linked(obj: bpy.types.Object) -> bool:
@@ -203,7 +204,7 @@ def read_scene(scene: bpy.types.Scene) -> SceneReading:
     settings = scene.gl_lighting
     sources, warnings = [], []
     lights = [(obj, light_visibility(scene, obj), (), ()) for obj in gl_light_objects(scene)]
-    lights += [(i.light, light_visibility(scene, i.instancers[0]), i.instancers, i.gates)
+    lights += [(i.light, light_visibility(scene, i.instancers[0][0]), i.instancers, i.gates)
                for i in instanced_lights(scene)]
     for obj, visibility, instancers, gates in lights:
         light = obj.data

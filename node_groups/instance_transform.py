@@ -11,6 +11,7 @@ So moving an Empty or editing an offset relights at once, and without the add-on
 from __future__ import annotations
 
 import bpy
+from mathutils import Matrix
 
 from .drivers import Var, drive
 
@@ -26,23 +27,37 @@ def chain_identity(chain: Chain) -> tuple[tuple[str, str], ...]:
     return tuple((empty.name_full, collection.name_full) for empty, collection in chain)
 
 
+def chain_matrix(obj: bpy.types.Object, chain: Chain) -> Matrix:
+    """The world matrix ``obj`` is drawn with through ``chain``, now (the drivers' value)."""
+    matrix = Matrix.Identity(4)
+    for empty, collection in chain:
+        matrix = matrix @ empty.matrix_world @ Matrix.Translation(-collection.instance_offset)
+    return matrix @ obj.matrix_world
+
+
+def drive_factor_entry(socket: bpy.types.NodeSocket, empty: bpy.types.Object,
+                       collection: bpy.types.Collection, row: int, column: int) -> None:
+    """Drive ``socket`` with entry (``row``, ``column``) of E · T(−offset): E's 3×3 part as
+    it is, its translation column t − E₃ₓ₃ · offset. ``matrix_world[c][r]`` is column c,
+    row r."""
+    if column < 3:
+        drive(socket, "default_value", -1, "m",
+              [Var("m", empty, f"matrix_world[{column}][{row}]")])
+        return
+    variables = [Var("t", empty, f"matrix_world[3][{row}]")]
+    variables += [Var(f"a{k}", empty, f"matrix_world[{k}][{row}]") for k in range(3)]
+    variables += [Var(f"o{k}", collection, f"instance_offset[{k}]") for k in range(3)]
+    drive(socket, "default_value", -1, "t-(a0*o0+a1*o1+a2*o2)", variables)
+
+
 def _factor(tree: bpy.types.NodeTree, empty: bpy.types.Object,
             collection: bpy.types.Collection, location: tuple[float, float]) -> bpy.types.Node:
-    """E · T(−offset) as a Combine Matrix node: E's 3×3 part as it is, its translation
-    column t − E₃ₓ₃ · offset. ``matrix_world[c][r]`` is column c, row r."""
+    """E · T(−offset) as a Combine Matrix node."""
     node = tree.nodes.new("FunctionNodeCombineMatrix")
     node.location, node.label = location, f"{empty.name} · offset of {collection.name}"
     for column in range(4):
         for row in range(3):
-            socket = node.inputs[4 * column + row]
-            if column < 3:
-                drive(socket, "default_value", -1, "m",
-                      [Var("m", empty, f"matrix_world[{column}][{row}]")])
-                continue
-            variables = [Var("t", empty, f"matrix_world[3][{row}]")]
-            variables += [Var(f"a{k}", empty, f"matrix_world[{k}][{row}]") for k in range(3)]
-            variables += [Var(f"o{k}", collection, f"instance_offset[{k}]") for k in range(3)]
-            drive(socket, "default_value", -1, "t-(a0*o0+a1*o1+a2*o2)", variables)
+            drive_factor_entry(node.inputs[4 * column + row], empty, collection, row, column)
     return node
 
 

@@ -19,6 +19,7 @@ from .equation.model import LIGHT_FIELDS, LightFeatures
 from .equation.parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS, by_name
 from .equation.physical import gl_color_driver_expression
 from .group_sockets import SocketSpec, built, ensure_group, fit_name, group_io, mark_built
+from .instance_transform import Chain, chain_identity, chain_matrix, drive_factor_entry
 from .visibility import Visibility, factor
 
 SHADER_TREE = "ShaderNodeTree"
@@ -41,9 +42,9 @@ class LightSource:
     features: LightFeatures
     mode: Literal["CLASSIC", "PHYSICAL"] = "CLASSIC"
     visibility: Visibility = Visibility()
-    # The Empties instancing the collections it is seen through, outermost (the one in the
-    # scene) first; () for a light of the scene itself.
-    instancers: tuple[bpy.types.Object, ...] = ()
+    # The collection instances it is seen through, outermost (the Empty in the scene) first;
+    # () for a light of the scene itself.
+    instancers: Chain = ()
     # Empties and collections on the way that must not be hidden from renders for it to
     # render (``visibility.factor``).
     gates: tuple[bpy.types.ID, ...] = ()
@@ -51,24 +52,13 @@ class LightSource:
     @property
     def name(self) -> str:
         """The light's name; an instance's also names the Empties it is seen through."""
-        return " in ".join([self.object.name, *(e.name for e in reversed(self.instancers))])
+        return " in ".join([self.object.name,
+                            *(empty.name for empty, _ in reversed(self.instancers))])
 
     @property
     def matrix_world(self) -> Matrix:
         """Where the light renders."""
-        return instance_matrix(self.object, self.instancers)
-
-
-def instance_matrix(obj: bpy.types.Object, instancers: tuple[bpy.types.Object, ...]) -> Matrix:
-    """The world matrix of ``obj`` seen through ``instancers`` (outermost first): Blender
-    places a collection instance at its Empty's matrix times a translation by minus the
-    collection's ``instance_offset``, level by level, then the object's own matrix
-    (``object_dupli.cc``)."""
-    matrix = Matrix.Identity(4)
-    for empty in instancers:
-        matrix = matrix @ empty.matrix_world @ Matrix.Translation(
-            -empty.instance_collection.instance_offset)
-    return matrix @ obj.matrix_world
+        return chain_matrix(self.object, self.instancers)
 
 
 def light_group_name(source: LightSource, tree_type: str = SHADER_TREE) -> str:
@@ -76,7 +66,7 @@ def light_group_name(source: LightSource, tree_type: str = SHADER_TREE) -> str:
     a light of the scene may well be called "Lamp in Empty" itself."""
     name = source.name
     if source.instancers:
-        names = [o.name for o in (source.object, *source.instancers)]
+        names = (source.object.name_full, chain_identity(source.instancers))
         name += " · " + hashlib.sha1(repr(names).encode()).hexdigest()[:6]
     return fit_name(LIGHT_PREFIX, name, _KIND_SUFFIX[tree_type])
 
@@ -159,15 +149,14 @@ def _rotated(tree: bpy.types.NodeTree, rows: list[bpy.types.Node], vector: bpy.t
     return combine.outputs[0]
 
 
-def _rows(tree: bpy.types.NodeTree, empty: bpy.types.Object, x: float, y: float
-          ) -> list[bpy.types.Node]:
-    """The rows of the Empty's matrix_world 3×3 part (stored column-major: ``[c][r]``)."""
+def _rows(tree: bpy.types.NodeTree, empty: bpy.types.Object, collection: bpy.types.Collection,
+          x: float, y: float) -> list[bpy.types.Node]:
+    """The rows of the 3×3 part of one level's factor (``instance_transform``)."""
     rows = []
     for r in range(3):
         row = _combine(tree, y - 40.0 * r, f"{empty.name} row {r}", x)
         for c in range(3):
-            drive(row.inputs[c], "default_value", -1, "v",
-                  [Var("v", empty, f"matrix_world[{c}][{r}]")])
+            drive_factor_entry(row.inputs[c], empty, collection, r, c)
         rows.append(row)
     return rows
 
@@ -176,21 +165,17 @@ def _instance_position(tree: bpy.types.NodeTree, source: LightSource,
                        rows: list[list[bpy.types.Node]], position: bpy.types.NodeSocket,
                        y: float) -> bpy.types.NodeSocket:
     """``source.matrix_world``'s translation, composed level by level from the innermost
-    Empty out: p ← M·(p − offset) + t, the offset folded into the translation by its driver
-    (t − M·offset). Every input is a driven constant, so Cycles folds the chain to one
-    constant when it compiles the material (measured: neither SVM stack nor render time; README)."""
-    for level, empty in enumerate(reversed(source.instancers)):
+    instance out: p ← M·p + (t − M·offset), each level's factor as ``instance_transform``
+    drives it (shader trees have no matrix sockets). Every input is a driven constant, so
+    Cycles folds the chain to one constant when it compiles the material (measured: neither
+    SVM stack nor render time; README)."""
+    for level, (empty, collection) in enumerate(reversed(source.instancers)):
         x = 800.0 * level
         placed = _rotated(tree, rows[level], position, x + 200.0, y)
         translation = _combine(tree, y - 120.0, f"{empty.name} translation − offset",
                                x + 400.0)
-        collection = empty.instance_collection
         for r in range(3):
-            variables = [Var("t", empty, f"matrix_world[3][{r}]")]
-            variables += [Var(f"m{c}", empty, f"matrix_world[{c}][{r}]") for c in range(3)]
-            variables += [Var(f"o{c}", collection, f"instance_offset[{c}]") for c in range(3)]
-            drive(translation.inputs[r], "default_value", -1, "t-(m0*o0+m1*o1+m2*o2)",
-                  variables)
+            drive_factor_entry(translation.inputs[r], empty, collection, r, 3)
         add = _math(tree, "ADD", x + 600.0, y)
         tree.links.new(placed, add.inputs[0])
         tree.links.new(translation.outputs[0], add.inputs[1])
@@ -215,8 +200,7 @@ def light_signature(source: LightSource) -> str:
     collections an instance is placed by."""
     obj = source.object
     return repr((source.features, source.mode, source.visibility, obj.name_full,
-                 obj.data.name_full, [(e.name_full, e.instance_collection.name_full)
-                                      for e in source.instancers],
+                 obj.data.name_full, chain_identity(source.instancers),
                  [g.name_full for g in source.gates]))
 
 
@@ -237,15 +221,16 @@ def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.
     obj, light = source.object, source.object.data
     name, signature = light_group_name(source, tree_type), light_signature(source)
     existing = built(name, tree_type, signature)
-    if existing is not None and _reads_only(existing, (obj, light, *source.instancers)):
+    empties = tuple(empty for empty, _ in source.instancers)
+    if existing is not None and _reads_only(existing, (obj, light, *empties)):
         return existing
     fields = source.features.fields()
     outputs = [SocketSpec(f, _socket_kind(f)) for f in fields]  # type: ignore[arg-type]
     tree = ensure_group(name, tree_type, [], outputs)
     tree[OWNER_KEY] = obj.name
     _, group_out = group_io(tree, 200.0)
-    rows = [_rows(tree, empty, 800.0 * level, 400.0)
-            for level, empty in enumerate(reversed(source.instancers))]
+    rows = [_rows(tree, empty, collection, 800.0 * level, 400.0)
+            for level, (empty, collection) in enumerate(reversed(source.instancers))]
     for row, field in enumerate(fields):
         y = -row * 160.0
         socket = group_out.inputs[field]

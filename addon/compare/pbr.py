@@ -18,7 +18,7 @@ from mathutils import Vector
 
 from ...node_groups.equation import physical
 from ...node_groups.equation.parameters import LIGHT_PARAMETERS, MATERIAL_PARAMETERS, by_name
-from ...node_groups.sources import instance_matrix
+from ...node_groups.instance_transform import chain_matrix
 from .. import material_tree, scene_reader, storage
 from .restore import Restorer
 
@@ -203,7 +203,7 @@ def put_in_place(scene: bpy.types.Scene, restorer: Restorer, materials_mode: str
     center = lit_center(scene)
     # A light instanced several times shares one Light: converted once, where it first is.
     placed = [(obj, obj.matrix_world.translation) for obj in scene_reader.gl_light_objects(scene)]
-    placed += [(i.light, instance_matrix(i.light, i.instancers).translation)
+    placed += [(i.light, chain_matrix(i.light, i.instancers).translation)
                for i in scene_reader.instanced_lights(scene)]
     seen = set()
     for obj, position in placed:
