@@ -70,7 +70,8 @@ def _v010_source(into: Path) -> Path:
     archived = subprocess.run(["git", "-C", str(REPO), "archive", "--format=tar", V010_COMMIT],
                               capture_output=True)
     if archived.returncode != 0:
-        pytest.fail(f"0.1.0's source (commit {V010_COMMIT}) is not in this clone (a shallow "
+        # A shallow clone lacks the history this fixture builds 0.1.0 from.
+        pytest.skip(f"0.1.0's source (commit {V010_COMMIT}) is not in this clone (a shallow "
                     f"one?): {archived.stderr.decode(errors='replace').strip()}")
     archive = archived.stdout
     with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
