@@ -26,12 +26,15 @@ from ..node_groups.geometry_model import (
     build_object_group,
     build_vertex_model,
 )
+from ..node_groups.instance_transform import chain_identity
 from ..node_groups.shader_model import CHUNK_PREFIX, MODEL_PREFIX, TERM_PREFIX, build_model_group
 from ..node_groups.sources import LIGHT_PREFIX, SCENE_PREFIX
 from . import (
     baked_data,
     culling,
     eevee_normals,
+    instancers,
+    legacy_looks,
     material_tree,
     passes,
     scene_reader,
@@ -137,15 +140,15 @@ def _check_owner(scene: bpy.types.Scene, material: bpy.types.Material) -> None:
 
 def instanced_objects(scene: bpy.types.Scene) -> set[int]:
     """Objects (as pointers) the scene draws as instances: of collections, of Geometry Nodes
-    or particles. A modifier runs once on the source, before it is instanced, so what it
-    computes is where the source is, not where each instance is."""
+    or particles. They are drawn elsewhere than where they are, so culling, which bounds
+    the objects where they are, leaves their materials alone."""
     shown = scene_reader.scene_objects(scene)
     collections = [o.instance_collection for o in shown
                    if o.instance_type == "COLLECTION" and o.instance_collection is not None]
     found = {obj.as_pointer() for c in collections for obj in c.all_objects}
     # Walking the depsgraph's instances costs about 0.5 ms per object: only when something
     # shown can make instances other than of a collection.
-    if scene == bpy.context.scene and any(map(_makes_instances, shown)):
+    if scene == bpy.context.scene and any(map(instancers.makes_instances, shown)):
         depsgraph = bpy.context.evaluated_depsgraph_get()
         found |= {instance.object.original.as_pointer()
                   for instance in depsgraph.object_instances
@@ -154,36 +157,41 @@ def instanced_objects(scene: bpy.types.Scene) -> set[int]:
     return found
 
 
-def _makes_instances(obj: bpy.types.Object) -> bool:
-    """Whether the object may instance other objects: by its vertices or faces, particles,
-    or a Geometry Nodes modifier (GL Lighting's own makes none)."""
-    return (obj.instance_type in {"VERTS", "FACES"} or len(obj.particle_systems) > 0
-            or any(m.type == "NODES" and not (m.node_group is not None
-                                              and group_sockets.is_generated(m.node_group))
-                   for m in obj.modifiers))
+@dataclass
+class ShadingPlan:
+    shadings: dict[str, str]  # object → FLAT, GOURAUD or PHONG
+    reasons: list[str]  # where FLAT/GOURAUD cannot be had, why it is lit per pixel instead
+    placement: instancers.Placement  # the collection instances that draw the per-vertex ones
 
 
-def object_shadings(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object]
-                    ) -> tuple[dict[str, str], list[str]]:
+def shading_plan(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object]) -> ShadingPlan:
     """Each object's shading (its own, or the scene's), and where FLAT/GOURAUD cannot be
     had, why it is lit per pixel instead."""
-    instanced = instanced_objects(scene)
+    objects = list(objects)
     shadings, reasons = {}, []
     for obj in objects:
         shading = obj.gl_lighting.shading
         if shading == "SCENE":
             shading = scene.gl_lighting.shading
-        if shading != "PHONG":
-            if obj.type not in PER_VERTEX_TYPES:
-                reasons.append(f"'{obj.name}' (a {obj.type.lower()} takes no Geometry Nodes "
-                               "modifier)")
-                shading = "PHONG"
-            elif obj.as_pointer() in instanced:
-                reasons.append(f"'{obj.name}' (drawn as instances, which a modifier cannot "
-                               "light where each instance is)")
-                shading = "PHONG"
+        if shading != "PHONG" and obj.type not in PER_VERTEX_TYPES:
+            reasons.append(f"'{obj.name}' (a {obj.type.lower()} takes no Geometry Nodes "
+                           "modifier)")
+            shading = "PHONG"
         shadings[obj.name_full] = shading
-    return shadings, reasons
+    placement = instancers.place(scene, [o for o in objects
+                                         if shadings[o.name_full] != "PHONG"])
+    for obj in objects:
+        reason = placement.unplaced.get(obj.as_pointer())
+        if reason is not None:
+            reasons.append(f"'{obj.name}' ({reason})")
+            shadings[obj.name_full] = "PHONG"
+    return ShadingPlan(shadings, reasons, placement)
+
+
+def object_shadings(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object]
+                    ) -> tuple[dict[str, str], list[str]]:
+    decided = shading_plan(scene, objects)
+    return decided.shadings, decided.reasons
 
 
 CREATED = "gl_lighting_created"  # custom property: the GL values apply created on this ID
@@ -215,7 +223,8 @@ def unreadable_values(scene: bpy.types.Scene, reading: scene_reader.SceneReading
 def _lights_of_other_applied_scenes(scene: bpy.types.Scene) -> set[int]:
     return {obj.data.as_pointer() for other in bpy.data.scenes
             if other != scene and other.gl_lighting.is_applied
-            for obj in scene_reader.gl_light_objects(other)}
+            for obj in [*scene_reader.gl_light_objects(other),
+                        *(i.light for i in scene_reader.instanced_lights(other))]}
 
 
 def _remove_created_values(scene: bpy.types.Scene) -> None:
@@ -294,7 +303,9 @@ class Build:
         self._before = {tree.as_pointer() for tree in bpy.data.node_groups}
         self.reading = reading = scene_reader.read_scene(scene)
         report.warnings += reading.warnings + unreadable_values(scene, reading, materials)
-        self.shadings, reasons = object_shadings(scene, objects)
+        decided = shading_plan(scene, objects)
+        self.shadings, reasons, self.placement = (decided.shadings, decided.reasons,
+                                                  decided.placement)
         if reasons:
             report.warnings.append("GL Lighting: lit per pixel instead of per vertex or face: "
                                    + ", ".join(reasons))
@@ -310,7 +321,7 @@ class Build:
         self.shared = with_users_elsewhere(materials, objects)
         self.models: dict[object, bpy.types.NodeTree] = {}
         self.vertex_models: dict[tuple[MaterialFeatures, str], bpy.types.NodeTree] = {}
-        self.attribute_group: bpy.types.NodeTree | None = None
+        self.attribute_groups: dict[tuple[bool, int], bpy.types.NodeTree] = {}
         self.material_groups: list[tuple[bpy.types.Material, bpy.types.NodeTree | None,
                                          bpy.types.NodeTree | None]] = []
         self.object_groups: list[tuple[bpy.types.Object, bpy.types.NodeTree | None]] = []
@@ -350,9 +361,13 @@ class Build:
             model = self.models[key]
         vertex = None
         if modes - {"PHONG"}:
-            self.attribute_group = self.attribute_group or build_attribute_group(
-                self.reading.features.two_sided)
-            vertex = self.attribute_group
+            users = self.users.get(material.name_full, [])
+            instance_slots = max((max(self.placement.slots(o), default=0) for o in users),
+                                 default=0)
+            kind = (self.reading.features.two_sided, instance_slots)
+            if kind not in self.attribute_groups:
+                self.attribute_groups[kind] = build_attribute_group(*kind)
+            vertex = self.attribute_groups[kind]
         self.material_groups.append((material, model, vertex))
 
     def _model_group(self, material: bpy.types.Material, material_features: MaterialFeatures,
@@ -391,11 +406,13 @@ class Build:
                  else (None, self._vertex_model(scene_reader.default_material_features(),
                                                 shading))
                  for m in (slot.material for slot in obj.material_slots)]
-        key = repr([(m.name_full if m else None, group_sockets.final_name(g))
-                    for m, g in slots])
+        instances = self.placement.slots(obj)
+        key = repr(([(m.name_full if m else None, group_sockets.final_name(g))
+                     for m, g in slots],
+                    [(s, chain_identity(chain)) for s, chain in sorted(instances.items())]))
         if key not in self.cache:
             self.cache[key] = build_object_group(slots, shading,
-                                                 self.reading.features.two_sided)
+                                                 self.reading.features.two_sided, instances)
         self.object_groups.append((obj, self.cache[key]))
 
     def cancel(self) -> None:
@@ -411,6 +428,7 @@ class Build:
             while self.step():
                 pass
             _ensure_values(self.scene, self.reading)
+            instancers.tag(self.scene, self.placement)
             for material, model, vertex in self.material_groups:
                 material_tree.apply(material, self.scene, model, vertex,
                                     material.name_full in self.shared)
@@ -436,7 +454,9 @@ class Build:
 def start_apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None
                 ) -> Build:
     """The pass that gives the objects (default: every object of the scene) the GL look;
-    objects that have it already keep it (Apply to Selected adds to them)."""
+    objects that have it already keep it (Apply to Selected adds to them). A look of GL
+    Lighting 0.1.0 is taken up first (``legacy_looks``)."""
+    legacy_looks.take_up(scene)
     report = Report()
     candidates = scene_reader.scene_objects(scene) if objects is None else objects
     materials, lit = _collect(scene, candidates, report)
@@ -530,6 +550,7 @@ def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> Report:
     """Restore every material of the scene as it was before the GL look, and whatever the
     look was given that left the scene since (still applied, shown by no other applied
     scene); remove what bakes made (``keep_baked``: leave it as user data)."""
+    legacy_looks.take_up(scene)
     report = Report()
     materials, objects = applied_objects(scene)
     stray_materials, stray_objects = _left_behind(scene)
@@ -540,6 +561,7 @@ def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> Report:
     for obj in objects:
         vertex_shading.remove_modifier(obj)
         obj.pop(OBJECT_FLAG, None)
+    _untag_instancers(scene)
     for material in materials:
         try:
             material_tree.revert(material)
@@ -553,6 +575,14 @@ def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> Report:
     _remove_created_values(scene)
     eevee_normals.restore(scene)
     return report
+
+
+def _untag_instancers(scene: bpy.types.Scene) -> None:
+    """The slot tags of every Empty no other applied scene shows."""
+    kept = {o.as_pointer() for other in bpy.data.scenes
+            if other != scene and other.gl_lighting.is_applied for o in other.objects}
+    instancers.untag(o for o in bpy.data.objects if instancers.TAG in o
+                     and o.library is None and o.as_pointer() not in kept)
 
 
 GL_GROUP_PREFIXES = (MODEL_PREFIX, CHUNK_PREFIX, TERM_PREFIX, LIGHT_PREFIX, SCENE_PREFIX,

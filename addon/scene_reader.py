@@ -15,6 +15,7 @@ from ..node_groups.equation.parameters import (
     Parameter,
     by_name,
 )
+from ..node_groups.instance_transform import Chain
 from ..node_groups.sources import LightSource
 from ..node_groups.visibility import Visibility, collection_paths, is_excluded
 from . import storage
@@ -58,8 +59,11 @@ FULL_MATERIAL = MaterialFeatures(emission=True, ambient=True, diffuse=True, spec
 def light_features(light: bpy.types.Light, mode: str) -> LightFeatures:
     gl_type = GL_TYPES[light.type]
     if mode == "PHYSICAL":
-        lit = (light.energy > 0.0 and any(light.color)) or _native_live(light, "energy",
-                                                                         "color")
+        # A negative power gives a negative GL colour, which subtracts as Cycles does: GL
+        # does not clamp light colours (glLight: "Neither integer nor floating-point values
+        # are clamped"; §2.12.1 gives colour components the range (−∞, +∞)).
+        lit = (light.energy != 0.0 and any(light.color)) or _native_live(light, "energy",
+                                                                          "color")
         return LightFeatures(gl_type, ambient=False, diffuse=lit, specular=lit,
                              attenuation=None if gl_type == "SUN" else (False, False, True),
                              cone=gl_type == "SPOT", spot_exponent=False)
@@ -122,11 +126,72 @@ def gl_light_objects(scene: bpy.types.Scene) -> list[bpy.types.Object]:
                    and light_visibility(scene, o) is not None), key=lambda o: o.name)
 
 
-def _instanced_lights(scene: bpy.types.Scene) -> list[bpy.types.Object]:
-    instanced = {o.as_pointer(): o for o in scene_objects(scene) if o.type == "LIGHT"}
-    for obj in scene.objects:
-        instanced.pop(obj.as_pointer(), None)
-    return sorted(instanced.values(), key=lambda o: o.name)
+_MAX_INSTANCE_DEPTH = 8  # Blender's own limit of nested instancing (MAX_DUPLI_RECUR)
+
+
+@dataclass(frozen=True)
+class InstancedLight:
+    light: bpy.types.Object
+    instancers: Chain  # the collection instances it is seen through, outermost first
+    gates: tuple[bpy.types.ID, ...]  # what must not be hidden from renders for it to render
+
+
+def _shown(collection: bpy.types.Collection, path: tuple[bpy.types.Collection, ...] = ()):
+    """(object, the collections from ``collection`` down to it) of the objects an instance
+    of ``collection`` may render: none in a collection disabled for renders (measured in
+    Cycles), each object once."""
+    seen: set[int] = set()
+    stack = [(collection, path)]
+    while stack:
+        current, above = stack.pop()
+        if not _may_be_on(current, "hide_render", not current.hide_render):
+            continue
+        here = (*above, current)
+        for obj in current.objects:
+            if obj.as_pointer() not in seen:
+                seen.add(obj.as_pointer())
+                yield obj, here
+        stack.extend((child, here) for child in reversed(current.children))
+
+
+def instanced_lights(scene: bpy.types.Scene) -> list[InstancedLight]:
+    """Every light the scene shows through collection instances that may render (the
+    outermost Empty's collections as for a light of the scene; no Empty, collection on the
+    way or the light itself hidden from renders), one per instance, in a stable order."""
+    found = []
+    # By collection, so that thousands of Empties scattering a few collections without
+    # lights cost a look-up each.
+    holds_lights: dict[int, bool] = {}
+
+    def may_hold_lights(collection: bpy.types.Collection) -> bool:
+        key = collection.as_pointer()
+        if key not in holds_lights:
+            holds_lights[key] = False  # while walking it (Blender forbids cycles anyway)
+            holds_lights[key] = any(
+                obj.type == "LIGHT" or (obj.instance_type == "COLLECTION"
+                                        and obj.instance_collection is not None
+                                        and may_hold_lights(obj.instance_collection))
+                for obj in collection.all_objects)
+        return holds_lights[key]
+
+    def visit(chain: Chain, gates: tuple[bpy.types.ID, ...]) -> None:
+        for obj, path in _shown(chain[-1][1]):
+            if not _may_be_on(obj, "hide_render", not obj.hide_render):
+                continue
+            if obj.type == "LIGHT":
+                found.append(InstancedLight(obj, chain, (*gates, *path)))
+            elif (obj.instance_type == "COLLECTION" and obj.instance_collection is not None
+                  and len(chain) < _MAX_INSTANCE_DEPTH
+                  and may_hold_lights(obj.instance_collection)):
+                visit((*chain, (obj, obj.instance_collection)), (*gates, *path, obj))
+
+    for top in scene.objects:
+        if (top.instance_type == "COLLECTION" and top.instance_collection is not None
+                and may_hold_lights(top.instance_collection)
+                and light_visibility(scene, top) is not None):
+            visit(((top, top.instance_collection),), (top,))
+    return sorted(found, key=lambda i: [o.name for o in (*(e for e, _ in i.instancers),
+                                                         i.light)])
 
 
 def _linked(obj: bpy.types.Object) -> bool:
@@ -138,10 +203,10 @@ def _linked(obj: bpy.types.Object) -> bool:
 def read_scene(scene: bpy.types.Scene) -> SceneReading:
     settings = scene.gl_lighting
     sources, warnings = [], []
-    for obj in _instanced_lights(scene):
-        warnings.append(f"'{obj.name}' lights only through a collection instance, which GL "
-                        "Lighting does not follow: it is left out")
-    for obj in gl_light_objects(scene):
+    lights = [(obj, light_visibility(scene, obj), (), ()) for obj in gl_light_objects(scene)]
+    lights += [(i.light, light_visibility(scene, i.instancers[0][0]), i.instancers, i.gates)
+               for i in instanced_lights(scene)]
+    for obj, visibility, instancers, gates in lights:
         light = obj.data
         if _linked(obj):
             warnings.append(f"'{obj.name}' uses light linking, which the GL look does not "
@@ -153,15 +218,12 @@ def read_scene(scene: bpy.types.Scene) -> SceneReading:
         mode = light.gl_lighting.mode
         if mode == "PHYSICAL" and light.energy == 0.0:
             warnings.append(f"'{obj.name}' has zero power: it adds nothing")
-        if mode == "PHYSICAL" and light.energy < 0.0:
-            warnings.append(f"'{obj.name}' has negative power: Cycles takes its light away, "
-                            "the GL look leaves it out (GL lights only add)")
         if mode == "PHYSICAL" and getattr(light, "use_temperature", False):
             warnings.append(f"'{obj.name}': Physical mode uses the light's Color, not its "
                             "colour temperature")
         features = (light_features(light, mode) if settings.prune
                     else full_light_features(GL_TYPES[light.type]))
-        sources.append(LightSource(obj, features, mode, light_visibility(scene, obj)))
+        sources.append(LightSource(obj, features, mode, visibility, instancers, gates))
     if len(sources) > 8:
         warnings.append(f"{len(sources)} lights: more than GL's 8 are supported here, each "
                         "adds about 20–30 nodes to every material")
@@ -173,7 +235,7 @@ def read_scene(scene: bpy.types.Scene) -> SceneReading:
         specular_model=settings.specular_model,
         clamp=settings.clamp,
     )
-    return SceneReading(features, sources, warnings)
+    return SceneReading(features, sources, list(dict.fromkeys(warnings)))  # once per light
 
 
 def material_features(material: bpy.types.Material, prune: bool = True) -> MaterialFeatures:

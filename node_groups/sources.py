@@ -7,16 +7,19 @@ reads it from whatever view draws (Camera space; the active camera per vertex).
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from typing import Literal
 
 import bpy
+from mathutils import Matrix
 
 from .drivers import Var, drive, drive_gl_value
 from .equation.model import LIGHT_FIELDS, LightFeatures
 from .equation.parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS, by_name
 from .equation.physical import gl_color_driver_expression
 from .group_sockets import SocketSpec, built, ensure_group, fit_name, group_io, mark_built
+from .instance_transform import Chain, chain_identity, chain_matrix, drive_factor_entry
 from .visibility import Visibility, factor
 
 SHADER_TREE = "ShaderNodeTree"
@@ -39,10 +42,33 @@ class LightSource:
     features: LightFeatures
     mode: Literal["CLASSIC", "PHYSICAL"] = "CLASSIC"
     visibility: Visibility = Visibility()
+    # The collection instances it is seen through, outermost (the Empty in the scene) first;
+    # () for a light of the scene itself.
+    instancers: Chain = ()
+    # Empties and collections on the way that must not be hidden from renders for it to
+    # render (``visibility.factor``).
+    gates: tuple[bpy.types.ID, ...] = ()
+
+    @property
+    def name(self) -> str:
+        """The light's name; an instance's also names the Empties it is seen through."""
+        return " in ".join([self.object.name,
+                            *(empty.name for empty, _ in reversed(self.instancers))])
+
+    @property
+    def matrix_world(self) -> Matrix:
+        """Where the light renders."""
+        return chain_matrix(self.object, self.instancers)
 
 
-def light_group_name(obj: bpy.types.Object, tree_type: str = SHADER_TREE) -> str:
-    return fit_name(LIGHT_PREFIX, obj.name, KIND_SUFFIX[tree_type])
+def light_group_name(source: LightSource, tree_type: str = SHADER_TREE) -> str:
+    """The light's name; an instance's also carries a digest of its objects' names, since
+    a light of the scene may well be called "Lamp in Empty" itself."""
+    name = source.name
+    if source.instancers:
+        names = (source.object.name_full, chain_identity(source.instancers))
+        name += " · " + hashlib.sha1(repr(names).encode()).hexdigest()[:6]
+    return fit_name(LIGHT_PREFIX, name, KIND_SUFFIX[tree_type])
 
 
 def scene_group_name(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> str:
@@ -55,9 +81,9 @@ def _socket_kind(field: str) -> str:
     return "vector" if LIGHT_FIELDS[field] == "vector" else "float"
 
 
-def _combine(tree: bpy.types.NodeTree, y: float, label: str) -> bpy.types.Node:
+def _combine(tree: bpy.types.NodeTree, y: float, label: str, x: float = 0.0) -> bpy.types.Node:
     node = tree.nodes.new("ShaderNodeCombineXYZ")
-    node.location, node.label = (0.0, y), label
+    node.location, node.label = (x, y), label
     return node
 
 
@@ -84,7 +110,7 @@ def _color_driver(source: LightSource, field: str, node: bpy.types.Node) -> None
     makes GL's diffuse term equal Cycles' direct Lambert lighting (PHYSICAL, converted by
     ``equation.physical``); either times whether the light renders (``visibility.factor``)."""
     light = source.object.data
-    renders = factor(source.object, source.visibility, field)
+    renders = factor(source.object, source.visibility, field, source.gates)
     for i in range(3):
         if source.mode == "PHYSICAL":
             with_exposure = hasattr(light, "exposure")  # Blender 5.0
@@ -99,12 +125,83 @@ def _color_driver(source: LightSource, field: str, node: bpy.types.Node) -> None
                            renders)
 
 
+def _drive_vector(node: bpy.types.Node, id_: bpy.types.ID, path: str) -> None:
+    """Drive a Combine XYZ with ``path[0..2]`` of ``id_``."""
+    for i in range(3):
+        drive(node.inputs[i], "default_value", -1, "v", [Var("v", id_, f"{path}[{i}]")])
+
+
+def _math(tree: bpy.types.NodeTree, operation: str, x: float, y: float) -> bpy.types.Node:
+    node = tree.nodes.new("ShaderNodeVectorMath")
+    node.operation, node.location = operation, (x, y)
+    return node
+
+
+def _rotated(tree: bpy.types.NodeTree, rows: list[bpy.types.Node], vector: bpy.types.NodeSocket,
+             x: float, y: float) -> bpy.types.NodeSocket:
+    """The 3×3 part of a matrix (its ``rows``, Combine XYZ) times ``vector``."""
+    combine = _combine(tree, y, "", x + 200.0)
+    for r, row in enumerate(rows):
+        dot = _math(tree, "DOT_PRODUCT", x, y - 40.0 * r)
+        tree.links.new(row.outputs[0], dot.inputs[0])
+        tree.links.new(vector, dot.inputs[1])
+        tree.links.new(dot.outputs["Value"], combine.inputs[r])
+    return combine.outputs[0]
+
+
+def _rows(tree: bpy.types.NodeTree, empty: bpy.types.Object, collection: bpy.types.Collection,
+          x: float, y: float) -> list[bpy.types.Node]:
+    """The rows of the 3×3 part of one level's factor (``instance_transform``)."""
+    rows = []
+    for r in range(3):
+        row = _combine(tree, y - 40.0 * r, f"{empty.name} row {r}", x)
+        for c in range(3):
+            drive_factor_entry(row.inputs[c], empty, collection, r, c)
+        rows.append(row)
+    return rows
+
+
+def _instance_position(tree: bpy.types.NodeTree, source: LightSource,
+                       rows: list[list[bpy.types.Node]], position: bpy.types.NodeSocket,
+                       y: float) -> bpy.types.NodeSocket:
+    """``source.matrix_world``'s translation, composed level by level from the innermost
+    instance out: p ← M·p + (t − M·offset), each level's factor as ``instance_transform``
+    drives it (shader trees have no matrix sockets). Every input is a driven constant, so
+    Cycles folds the chain to one constant when it compiles the material (measured: neither
+    SVM stack nor render time; README)."""
+    for level, (empty, collection) in enumerate(reversed(source.instancers)):
+        x = 800.0 * level
+        placed = _rotated(tree, rows[level], position, x + 200.0, y)
+        translation = _combine(tree, y - 120.0, f"{empty.name} translation − offset",
+                               x + 400.0)
+        for r in range(3):
+            drive_factor_entry(translation.inputs[r], empty, collection, r, 3)
+        add = _math(tree, "ADD", x + 600.0, y)
+        tree.links.new(placed, add.inputs[0])
+        tree.links.new(translation.outputs[0], add.inputs[1])
+        position = add.outputs[0]
+    return position
+
+
+def _instance_axis(tree: bpy.types.NodeTree, rows: list[list[bpy.types.Node]],
+                   axis: bpy.types.NodeSocket, y: float) -> bpy.types.NodeSocket:
+    """The light's +Z axis through every Empty's 3×3 part, innermost first, normalized (0
+    stays 0)."""
+    for level, level_rows in enumerate(rows):
+        axis = _rotated(tree, level_rows, axis, 800.0 * level + 200.0, y)
+    unit = _math(tree, "NORMALIZE", 800.0 * len(rows), y)
+    tree.links.new(axis, unit.inputs[0])
+    return unit.outputs[0]
+
+
 def light_signature(source: LightSource) -> str:
     """What a light's source group is built from: its features and mode, and the object and
-    Light data its drivers read (by name, which a saved file keeps)."""
+    Light data its drivers read (by name, which a saved file keeps), and the Empties and
+    collections an instance is placed by."""
     obj = source.object
     return repr((source.features, source.mode, source.visibility, obj.name_full,
-                 obj.data.name_full))
+                 obj.data.name_full, chain_identity(source.instancers),
+                 [g.name_full for g in source.gates]))
 
 
 def _reads_only(tree: bpy.types.NodeTree, ids: tuple[bpy.types.ID, ...]) -> bool:
@@ -122,28 +219,37 @@ def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.
     """The source group of one light, with one output per field its terms read (reused
     when it was built from the same signature)."""
     obj, light = source.object, source.object.data
-    name, signature = light_group_name(obj, tree_type), light_signature(source)
+    name, signature = light_group_name(source, tree_type), light_signature(source)
     existing = built(name, tree_type, signature)
-    if existing is not None and _reads_only(existing, (obj, light)):
+    empties = tuple(empty for empty, _ in source.instancers)
+    if existing is not None and _reads_only(existing, (obj, light, *empties)):
         return existing
     fields = source.features.fields()
     outputs = [SocketSpec(f, _socket_kind(f)) for f in fields]  # type: ignore[arg-type]
     tree = ensure_group(name, tree_type, [], outputs)
     tree[OWNER_KEY] = obj.name
     _, group_out = group_io(tree, 200.0)
+    rows = [_rows(tree, empty, collection, 800.0 * level, 400.0)
+            for level, (empty, collection) in enumerate(reversed(source.instancers))]
     for row, field in enumerate(fields):
         y = -row * 160.0
         socket = group_out.inputs[field]
         if field == "position":
             node = _combine(tree, y, "light position")
-            for i, axis in enumerate("XYZ"):
-                drive(node.inputs[i], "default_value", -1, "v",
-                      [Var("v", obj, transform=f"LOC_{axis}")])
-            tree.links.new(node.outputs[0], socket)
+            if rows:  # the light's matrix_world, read as the Empties' are
+                _drive_vector(node, obj, "matrix_world[3]")
+                tree.links.new(_instance_position(tree, source, rows, node.outputs[0], y),
+                               socket)
+            else:
+                for i, axis in enumerate("XYZ"):
+                    drive(node.inputs[i], "default_value", -1, "v",
+                          [Var("v", obj, transform=f"LOC_{axis}")])
+                tree.links.new(node.outputs[0], socket)
         elif field == "axis":
             node = _combine(tree, y, "light +Z axis")
             _drive_unit_axis(node, obj)
-            tree.links.new(node.outputs[0], socket)
+            tree.links.new(_instance_axis(tree, rows, node.outputs[0], y)
+                           if rows else node.outputs[0], socket)
         elif field in ("ambient", "diffuse", "specular"):
             node = _combine(tree, y, f"light {field}")
             _color_driver(source, field, node)
@@ -272,8 +378,8 @@ def bind_sources(tree: bpy.types.NodeTree, scene: bpy.types.Scene, sources: list
     for i, source in enumerate(sources):
         if not any(name.startswith(f"L{i}_") for name in needed):
             continue
-        group = cached(light_group_name(source.object, tree_type),
+        group = cached(light_group_name(source, tree_type),
                        lambda source=source: build_light_group(source, tree_type))
-        node = group_node(group, source.object.name, -550.0 - 300.0 * i)
+        node = group_node(group, source.name, -550.0 - 300.0 * i)
         bind.update({f"L{i}_{s.name}": s for s in node.outputs})
     return bind

@@ -36,9 +36,9 @@ def _timed(call) -> float:
 
 def scaling(objects: int, materials: int, lights: int) -> Json:
     import bpy
+    from bench_measure import set_cycles
 
     from tools import bench_scenes
-    from bench_measure import set_cycles
 
     scene = bench_scenes.reset()
     bench_scenes.many_objects(scene, objects, materials, lights)
