@@ -100,3 +100,17 @@ def test_chunking_does_not_change_the_result(chunk):
     whole = numpy_shading.shade(positions, normals, *args, chunk=100)
     parts = numpy_shading.shade(positions, normals, *args, chunk=chunk)
     np.testing.assert_array_equal(whole, parts)
+
+
+def test_shade_evaluates_the_models_material_color(monkeypatch):
+    """A term added to ``model.material_color`` reaches numpy with no change there."""
+    lights = [_model_light(ref.light("SUN", axis=np.array([0.0, 0.3, 1.0])))]
+    positions, normals = np.zeros((4, 3)), np.tile([0.0, 0.0, 1.0], (4, 1))
+    args = (lights, model.MaterialFeatures(), {"ambient": (0.2,) * 3, "diffuse": (0.3,) * 3},
+            model.SceneFeatures(clamp=False))
+    before = numpy_shading.shade(positions, normals, *args, dtype=np.float64)
+    original = model.material_color
+    monkeypatch.setattr(model, "material_color",
+                        lambda *a, **k: original(*a, **k) + (0.25, 0.5, 0.125))
+    after = numpy_shading.shade(positions, normals, *args, dtype=np.float64)
+    np.testing.assert_allclose(after - before, np.tile([0.25, 0.5, 0.125], (4, 1)))

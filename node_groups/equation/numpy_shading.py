@@ -1,20 +1,20 @@
 """Vectorized per-vertex evaluation of the whole equation with numpy: the fast reference and
 bake path of GOURAUD/FLAT shading, built from the same expression graph as the node trees.
 
-Lights of the same features are evaluated together: their parameters are stacked along a
-leading axis, so one pass of the single-light graph computes every light at once; points
-are processed in cache-sized chunks.
+:func:`shade` evaluates :func:`model.material_color` itself, so every term the model has is
+here too; points are processed in cache-sized chunks.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
+from numpy.typing import ArrayLike, DTypeLike
 
 from . import model
-from .expr import VECTOR, Expr, clamp01, input_, normalize
+from .expr import VECTOR, input_, normalize
 from .numpy_backend import evaluate
 
 CHUNK = 16384
@@ -25,7 +25,7 @@ class Light:
     """One GL light: its features and its values by :data:`model.LIGHT_FIELDS` name."""
 
     features: model.LightFeatures
-    values: Mapping[str, float | Sequence[float]]
+    values: Mapping[str, ArrayLike]
 
 
 def _unit(normals: np.ndarray) -> np.ndarray:
@@ -50,25 +50,21 @@ def _surface(scene: model.SceneFeatures) -> model.Surface:
     return model.Surface(position=position, normal=normal, view=view)
 
 
-def _single_light_graph(light: model.LightFeatures, material: model.MaterialFeatures,
-                        scene: model.SceneFeatures) -> Expr:
-    return model.light_term(0, light, material, scene, _surface(scene))
-
-
 PART_NAMES = ("n_dot_l", "cosine", "distance", "attenuation", "spot", "ambient", "diffuse",
               "specular")
 
 
 def light_parts(positions: np.ndarray, normals: np.ndarray, light: Light,
-                material: model.MaterialFeatures, material_values: Mapping[str, object],
-                scene: model.SceneFeatures, *, eye=(0.0, 0.0, 0.0), view_axis=(0.0, 0.0, 1.0),
-                dtype=np.float32) -> dict[str, np.ndarray]:
+                material: model.MaterialFeatures, material_values: Mapping[str, ArrayLike],
+                scene: model.SceneFeatures, *, eye: ArrayLike = (0.0, 0.0, 0.0),
+                view_axis: ArrayLike = (0.0, 0.0, 1.0),
+                dtype: DTypeLike = np.float32) -> dict[str, np.ndarray]:
     """The factors of one light's term (:class:`model.LightParts`, by :data:`PART_NAMES`)
     at points (N, 3), evaluated as :func:`shade` evaluates the whole term; ``distance`` is
     absent for a directional light."""
     parts = model.light_parts(0, light.features, material, scene, _surface(scene))
     names = [n for n in PART_NAMES if getattr(parts, n) is not None]
-    env: dict[str, object] = {f"m_{k}": v for k, v in material_values.items()}
+    env: dict[str, ArrayLike] = {f"m_{k}": v for k, v in material_values.items()}
     env |= {f"L0_{k}": v for k, v in light.values.items()}
     env |= dict(position=positions, normal=_unit(np.asarray(normals, dtype=dtype).reshape(-1, 3)),
                 eye=eye, view_axis=view_axis)
@@ -79,44 +75,25 @@ def light_parts(positions: np.ndarray, normals: np.ndarray, light: Light,
 
 
 def shade(positions: np.ndarray, normals: np.ndarray, lights: Sequence[Light],
-          material: model.MaterialFeatures, material_values: Mapping[str, object],
-          scene: model.SceneFeatures, *, global_ambient=(0.2, 0.2, 0.2), eye=(0.0, 0.0, 0.0),
-          view_axis=(0.0, 0.0, 1.0), dtype=np.float32, chunk: int = CHUNK) -> np.ndarray:
-    """Lit colours (N, 3) of points, all lights at once (normals of any length; zero: unlit).
+          material: model.MaterialFeatures, material_values: Mapping[str, ArrayLike],
+          scene: model.SceneFeatures, *, global_ambient: ArrayLike = (0.2, 0.2, 0.2),
+          eye: ArrayLike = (0.0, 0.0, 0.0), view_axis: ArrayLike = (0.0, 0.0, 1.0),
+          dtype: DTypeLike = np.float32, chunk: int = CHUNK) -> np.ndarray:
+    """Lit colours (N, 3) of points: :func:`model.material_color` evaluated on them (normals
+    of any length; zero: unlit).
 
     ``scene.lights`` is ignored: ``lights`` says what to build. ``material_values`` maps
     material field names (``diffuse``, ...) to values."""
     positions = np.asarray(positions, dtype=dtype)
     normals = _unit(np.asarray(normals, dtype=dtype).reshape(-1, 3))
-    env_common: dict[str, np.ndarray] = {
-        f"m_{k}": np.asarray(v, dtype=dtype) for k, v in material_values.items()}
-    env_common.update(eye=np.asarray(eye, dtype=dtype),
-                      view_axis=np.asarray(view_axis, dtype=dtype),
-                      global_ambient=np.asarray(global_ambient, dtype=dtype))
-
-    groups: dict[model.LightFeatures, list[Light]] = {}
-    for light in lights:
-        groups.setdefault(light.features, []).append(light)
-    batches = []
-    for features, members in groups.items():
-        graph = _single_light_graph(features, material, scene)
-        stacked = {}
-        for name in features.fields():
-            values = np.stack([np.asarray(m.values[name], dtype=dtype) for m in members])
-            # (L, 1, 3) for vectors, (L, 1) for floats: broadcast against (chunk, 3) points.
-            stacked[f"L0_{name}"] = values[:, None, :] if values.ndim == 2 else values[:, None]
-        batches.append((graph, stacked))
-
-    base = model.material_color(model.SceneFeatures(
-        global_ambient=scene.global_ambient, clamp=False), material)
+    scene = replace(scene, lights=tuple(light.features for light in lights))
+    graph = model.material_color(scene, material, _surface(scene))
+    env: dict[str, ArrayLike] = {f"m_{k}": v for k, v in material_values.items()}
+    env |= {f"L{i}_{k}": v for i, light in enumerate(lights) for k, v in light.values.items()}
+    env |= dict(eye=eye, view_axis=view_axis, global_ambient=global_ambient)
     out = np.empty_like(positions)
     for start in range(0, len(positions), chunk):
         p, n = positions[start:start + chunk], normals[start:start + chunk]
-        env = env_common | {"position": p, "normal": n}
-        color = np.broadcast_to(evaluate([base], env, dtype)[0], p.shape).copy()
-        for graph, stacked in batches:
-            color += evaluate([graph], env | stacked, dtype)[0].sum(axis=0)
-        if scene.clamp:
-            color = evaluate([clamp01(input_("c", VECTOR))], {"c": color}, dtype)[0]
-        out[start:start + chunk] = color
+        (color,) = evaluate([graph], env | {"position": p, "normal": n}, dtype)
+        out[start:start + chunk] = np.broadcast_to(color, p.shape)
     return out
