@@ -14,7 +14,6 @@ never silently explains an arbitrary point.
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import asdict, dataclass, field, replace
 
 import bpy
@@ -23,9 +22,8 @@ from mathutils import Matrix, Vector
 from mathutils.bvhtree import BVHTree
 
 from ..node_groups.equation import numpy_shading
-from ..node_groups.equation.parameters import MATERIAL_PARAMETERS, SCENE_PARAMETERS, by_name
-from ..node_groups.sources import LightSource
-from . import culling, look, material_tree, scene_reader, storage
+from ..node_groups.equation.parameters import SCENE_PARAMETERS, by_name
+from . import culling, look, material_tree, scene_reader, scene_values, storage
 
 RESULT_KEY = "gl_lighting_inspection"  # scene custom property: the last inspection, as JSON
 FAR_FRACTION = 0.1
@@ -174,26 +172,6 @@ def _nearest(depsgraph: bpy.types.Depsgraph, obj: bpy.types.Object, location: Ve
         evaluated.to_mesh_clear()
 
 
-def _light_values(source: LightSource) -> dict[str, object]:
-    """Every light field of :data:`model.LIGHT_FIELDS`, as the light's source group drives
-    it (``node_groups/sources.py``)."""
-    obj, light = source.object, source.object.data
-    matrix = obj.matrix_world
-    axis = Vector(matrix.col[2][:3])
-    facts = culling.light_facts(source)
-    ambient, diffuse, specular = facts.colors
-    k = facts.attenuation or (1.0, 0.0, 0.0)
-    exponent = facts.spot_exponent if light.type == "SPOT" else 0.0
-    return {
-        "position": tuple(matrix.translation),
-        "axis": tuple(axis.normalized()) if axis.length > 0.0 else (0.0, 0.0, 0.0),
-        "ambient": ambient, "diffuse": diffuse, "specular": specular,
-        "constant_attenuation": k[0], "linear_attenuation": k[1], "quadratic_attenuation": k[2],
-        "cos_cutoff": math.cos(light.spot_size / 2) if light.type == "SPOT" else -1.0,
-        "spot_exponent": exponent,
-    }
-
-
 def _culled(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
             material: bpy.types.Material) -> dict[int, float]:
     """The lights the look left out of ``material``'s tree, with their contribution bounds."""
@@ -201,12 +179,10 @@ def _culled(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
     users = [o for o in objects if any(s.material == material for s in o.material_slots)]
     shadings, _ = look.object_shadings(scene, users)
     dropped = look.plan(scene, reading, [material], users, shadings)[material.name_full][1]
-    sphere = culling.world_sphere(users) if dropped else None
-    colors = culling.material_colors(material)
-    return {i: culling.contribution_bound(reading.sources[i],
-                                          culling.light_facts(reading.sources[i]), colors,
-                                          *sphere)
-            for i in sorted(dropped)} if sphere else {}
+    region = culling.world_box(users) if dropped else None
+    return {i: culling.contribution_bound(culling.light_facts(reading.sources[i]), material,
+                                          reading.features, region)
+            for i in sorted(dropped)} if region else {}
 
 
 def unavailable(scene: bpy.types.Scene | None, obj: bpy.types.Object | None) -> str | None:
@@ -250,7 +226,7 @@ def inspect(context: bpy.types.Context, obj: bpy.types.Object | None,
     normal = -hit.smooth_normal if settings.two_sided and backfacing else hit.smooth_normal
     view = (eye - hit.point).normalized() if settings.local_viewer else view_axis
 
-    material_values = {p.name: storage.get_value(material, p) for p in MATERIAL_PARAMETERS}
+    material_values = scene_values.material_values(material)
     global_ambient = storage.get_value(scene, _SCENE["global_ambient"])
     full = scene_reader.FULL_MATERIAL
     features = replace(reading.features, global_ambient=True, clamp=False)
@@ -261,8 +237,9 @@ def inspect(context: bpy.types.Context, obj: bpy.types.Object | None,
 
     lights, kept = [], []
     for i, source in enumerate(reading.sources):
-        light = numpy_shading.Light(scene_reader.full_light_features(source.features.type),
-                                    _light_values(source))
+        full_light = scene_reader.full_light_features(source.features.type)
+        light = numpy_shading.Light(full_light,
+                                    scene_values.light_values(source, full_light.fields()))
         parts = numpy_shading.light_parts(position, normals, light, full, material_values,
                                           features, **shading)
         if i not in culled:

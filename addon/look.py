@@ -247,7 +247,7 @@ def plan(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
         dropped = frozenset()
         if per_pixel and settings.prune and not any(o.as_pointer() in instanced
                                                     for o in per_pixel):
-            dropped = culling.culled(reading.sources, material, per_pixel,
+            dropped = culling.culled(reading, material, per_pixel,
                                      settings.tolerance, facts)
         result[material.name_full] = (features, dropped)
     return result

@@ -5,6 +5,7 @@ this frame, computed without a renderer (the bake)."""
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import bpy
@@ -16,10 +17,13 @@ from ..node_groups.equation.parameters import (
     LIGHT_PARAMETERS,
     MATERIAL_PARAMETERS,
     SCENE_PARAMETERS,
+    by_name,
 )
 from ..node_groups.equation.physical import gl_color_from_physical
 from ..node_groups.sources import LightSource
 from . import material_tree, scene_reader, storage
+
+_LIGHT = by_name(LIGHT_PARAMETERS)
 
 
 def _unit_z_axis(obj: bpy.types.Object) -> np.ndarray:
@@ -28,26 +32,37 @@ def _unit_z_axis(obj: bpy.types.Object) -> np.ndarray:
     return axis / max(float(np.sqrt(axis @ axis)), 1e-30)
 
 
-def light(source: LightSource) -> Light:
+# What a Physical light's source group gives for its GL-only fields: no ambient, the
+# inverse-square law (0, 0, 1), no spot exponent.
+_PHYSICAL: dict[str, object] = {
+    "ambient": (0.0, 0.0, 0.0), "constant_attenuation": 0.0, "linear_attenuation": 0.0,
+    "quadratic_attenuation": 1.0, "spot_exponent": 0.0}
+
+
+def light_values(source: LightSource, names: Iterable[str]) -> dict[str, object]:
+    """The light's fields ``names`` (of :data:`model.LIGHT_FIELDS`)."""
     obj, data = source.object, source.object.data
     values: dict[str, object] = {}
-    for name in source.features.fields():
+    for name in names:
         if name == "position":
             values[name] = np.array(obj.matrix_world.translation, dtype=np.float64)
         elif name == "axis":
             values[name] = _unit_z_axis(obj)
         elif name == "cos_cutoff":
-            values[name] = math.cos(data.spot_size * 0.5)
-        elif source.mode == "PHYSICAL":
-            if name in ("ambient", "diffuse", "specular"):
-                values[name] = gl_color_from_physical(data.type, tuple(data.color), data.energy,
-                                                      getattr(data, "exposure", 0.0))
-            else:  # (0, 0, 1): the inverse-square law
-                values[name] = 1.0
+            values[name] = math.cos(data.spot_size * 0.5) if data.type == "SPOT" else -1.0
+        elif source.mode == "PHYSICAL" and name in _PHYSICAL:
+            values[name] = _PHYSICAL[name]
+        elif source.mode == "PHYSICAL":  # diffuse and specular
+            values[name] = gl_color_from_physical(data.type, tuple(data.color), data.energy,
+                                                  getattr(data, "exposure", 0.0))
         else:
-            parameter = next(p for p in LIGHT_PARAMETERS if p.name == name)
-            values[name] = storage.get_value(data, parameter)
-    return Light(source.features, values)
+            values[name] = storage.get_value(data, _LIGHT[name])
+    return values
+
+
+def light(source: LightSource) -> Light:
+    """The light as its source group lights: its features and the values they read."""
+    return Light(source.features, light_values(source, source.features.fields()))
 
 
 @dataclass(frozen=True)
@@ -76,5 +91,9 @@ def material(material: bpy.types.Material | None, prune: bool
     if material is None or not material_tree.is_applied(material):
         return (scene_reader.default_material_features(),
                 {p.name: p.default for p in MATERIAL_PARAMETERS})
-    return (scene_reader.material_features(material, prune),
-            {p.name: storage.get_value(material, p) for p in MATERIAL_PARAMETERS})
+    return scene_reader.material_features(material, prune), material_values(material)
+
+
+def material_values(material: bpy.types.Material) -> dict[str, object]:
+    """The material's GL values by :data:`model.MATERIAL_FIELDS` name."""
+    return {p.name: storage.get_value(material, p) for p in MATERIAL_PARAMETERS}

@@ -141,7 +141,7 @@ def blender_power(a: float, b: float) -> float:
         return 0.0
     try:
         return math.pow(a, b)
-    except (OverflowError, ZeroDivisionError):
+    except (OverflowError, ZeroDivisionError, ValueError):  # 0 to a negative power: inf
         return math.inf if a == 0.0 or abs(a) > 1.0 else 0.0
 
 
