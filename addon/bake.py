@@ -18,6 +18,7 @@ import bpy
 import numpy as np
 
 from . import bake_compute, bake_nodes, baked_data, look, material_tree
+from .reporting import Outcome
 
 TARGETS = ("COLOR_ATTRIBUTE", "IMAGE")
 COLOR_SPACES = ("AS_IS", "DISPLAY")
@@ -35,10 +36,10 @@ class BakeError(Exception):
 
 
 @dataclass
-class BakeReport:
+class BakeOutcome(Outcome):
+    """What a bake did: the objects it baked."""
+
     objects: list[str] = field(default_factory=list)
-    skipped: list[str] = field(default_factory=list)
-    warnings: list[str] = field(default_factory=list)
 
     def summary(self, target: str) -> str:
         what = "colour attributes" if target == "COLOR_ATTRIBUTE" else "images"
@@ -196,7 +197,7 @@ class Bake:
                             "camera")
         self.scene, self.target, self.name = scene, target, name
         self.color_space, self.image_size = color_space, image_size
-        self.report = BakeReport()
+        self.report = BakeOutcome()
         self.objects = _candidates(scene, objects, target, name, self.report.skipped)
         self.shadings = look.object_shadings(scene, self.objects)[0]
         self.lighting = bake_compute.Lighting.read(scene)
@@ -229,7 +230,7 @@ class Bake:
         self.done += 1
         return self.done < self.total
 
-    def write(self) -> BakeReport:
+    def write(self) -> BakeOutcome:
         """Store what :meth:`step` computed and show it in the materials."""
         while self.step():
             pass
@@ -267,7 +268,7 @@ class Bake:
 
 
 def bake(scene: bpy.types.Scene, *, progress: Progress | None = None, **options
-         ) -> BakeReport:
+         ) -> BakeOutcome:
     """Bake the GL look of the scene's lit objects at the current frame (options: those of
     :class:`Bake`). ``progress(done, total, next object)`` is called before each object and
     once at the end; whatever it raises stops the bake with nothing written."""

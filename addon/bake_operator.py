@@ -72,7 +72,7 @@ class GL_LIGHTING_OT_bake(bpy.types.Operator):
                     image_size=self.image_size,
                     objects=list(context.selected_objects) if self.selected_only else None)
 
-    def _done(self, report: bake.BakeReport) -> set[str]:
+    def _done(self, report: bake.BakeOutcome) -> set[str]:
         send_notes(self, report)
         self.report({"INFO"}, report.summary(self.target))
         return {"FINISHED"}

@@ -178,7 +178,7 @@ def _culled(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
     _, objects = look.applied_objects(scene)
     users = [o for o in objects if any(s.material == material for s in o.material_slots)]
     shadings, _ = look.object_shadings(scene, users)
-    dropped = look.plan(scene, reading, [material], users, shadings)[material.name_full][1]
+    dropped = look.tree_contents(scene, reading, [material], users, shadings)[material.name_full][1]
     region = culling.world_box(users) if dropped else None
     return {i: culling.contribution_bound(culling.light_facts(reading.sources[i]), material,
                                           reading.features, region)

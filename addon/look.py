@@ -38,6 +38,7 @@ from . import (
     storage,
     vertex_shading,
 )
+from .reporting import Outcome
 
 
 class LookError(Exception):
@@ -50,11 +51,11 @@ TERM_PASS_LIGHTS = 32
 
 
 @dataclass
-class Report:
+class LookOutcome(Outcome):
+    """What apply, update or revert did: the materials and the number of objects."""
+
     materials: list[str] = field(default_factory=list)
     objects: int = 0
-    skipped: list[str] = field(default_factory=list)
-    warnings: list[str] = field(default_factory=list)
 
     def summary(self, verb: str) -> str:
         text = f"GL Lighting: {verb} {len(self.materials)} material(s) on {self.objects} object(s)"
@@ -76,7 +77,7 @@ _TYPE_NAMES = {"GPENCIL": "grease pencil", "GREASEPENCIL": "grease pencil",
                "POINTCLOUD": "point cloud", "CURVES": "hair curves"}
 
 
-def _collect(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object], report: Report
+def _collect(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object], report: LookOutcome
              ) -> tuple[list[bpy.types.Material], list[bpy.types.Object]]:
     """The editable materials of the given objects, and the objects that get the GL look;
     everything else is reported (object types that cannot take the look in one line)."""
@@ -229,7 +230,7 @@ def _users(objects: Iterable[bpy.types.Object]) -> dict[str, list[bpy.types.Obje
     return users
 
 
-def plan(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
+def tree_contents(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
          materials: list[bpy.types.Material], objects: list[bpy.types.Object],
          shadings: dict[str, str]) -> dict[str, tuple[MaterialFeatures, frozenset[int]]]:
     """What each material's tree holds: its features and, for its users lit per pixel, the
@@ -254,7 +255,7 @@ def plan(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
 
 
 def _build(scene: bpy.types.Scene, materials: list[bpy.types.Material],
-           objects: list[bpy.types.Object], report: Report) -> None:
+           objects: list[bpy.types.Object], report: LookOutcome) -> None:
     _refuse_foreign_groups()
     try:
         _build_pass(scene, materials, objects, report)
@@ -278,7 +279,7 @@ def with_users_elsewhere(materials: list[bpy.types.Material],
 
 
 def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
-                objects: list[bpy.types.Object], report: Report) -> None:
+                objects: list[bpy.types.Object], report: LookOutcome) -> None:
     reading = scene_reader.read_scene(scene)
     report.warnings += reading.warnings + unreadable_values(scene, reading, materials)
     _ensure_values(scene, reading)
@@ -292,7 +293,7 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
         report.warnings.append("Term passes are written by objects lit per pixel only, not "
                                "by " + ", ".join(f"'{name}'" for name in per_vertex))
     cache: dict[str, bpy.types.NodeTree] = {}
-    planned = plan(scene, reading, materials, objects, shadings)
+    planned = tree_contents(scene, reading, materials, objects, shadings)
     features = {name: material_features for name, (material_features, _) in planned.items()}
     users = _users(objects)
     shared = with_users_elsewhere(materials, objects)
@@ -351,10 +352,10 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
     report.materials += [m.name for m in materials]
 
 
-def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None) -> Report:
+def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None) -> LookOutcome:
     """Give the objects (default: every object of the scene) the GL look; objects that have
     it already keep it (Apply to Selected adds to them)."""
-    report = Report()
+    report = LookOutcome()
     candidates = scene_reader.scene_objects(scene) if objects is None else objects
     materials, lit = _collect(scene, candidates, report)
     if not materials:
@@ -372,7 +373,7 @@ def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = N
 
 
 def _note_other_scenes(scene: bpy.types.Scene, objects: list[bpy.types.Object],
-                       report: Report) -> None:
+                       report: LookOutcome) -> None:
     """An object is one object in every scene it is linked into: its look (and the lights
     that light it) is this scene's there too. Said once, naming them."""
     elsewhere = []
@@ -406,10 +407,10 @@ def applied_materials(scene: bpy.types.Scene) -> list[bpy.types.Material]:
     return applied_objects(scene)[0]
 
 
-def update(scene: bpy.types.Scene) -> Report:
+def update(scene: bpy.types.Scene) -> LookOutcome:
     """Rebuild the GL trees of the scene's applied materials in place (lights or features
     changed)."""
-    report = Report()
+    report = LookOutcome()
     materials, objects = applied_objects(scene)
     if materials:
         _build(scene, materials, objects, report)
@@ -434,11 +435,11 @@ def _left_behind(scene: bpy.types.Scene) -> tuple[list[bpy.types.Material],
              and (OBJECT_FLAG in o or vertex_shading.modifier(o) is not None)])
 
 
-def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> Report:
+def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> LookOutcome:
     """Restore every material of the scene as it was before the GL look, and whatever the
     look was given that left the scene since (still applied, shown by no other applied
     scene); remove what bakes made (``keep_baked``: leave it as user data)."""
-    report = Report()
+    report = LookOutcome()
     materials, objects = applied_objects(scene)
     stray_materials, stray_objects = _left_behind(scene)
     materials += [m for m in stray_materials if m not in materials]

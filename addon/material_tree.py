@@ -21,9 +21,9 @@ import secrets
 
 import bpy
 
-from ..node_groups.drivers import drive_gl_value
 from ..node_groups.equation.parameters import MATERIAL_PARAMETERS
 from ..node_groups.geometry_model import LIT_PER_VERTEX
+from ..node_groups.material_sockets import PARAMETERS, drive_material_sockets
 from ..node_groups.node_builder import mix_colors
 from ..node_groups.shader_model import COLOR, TERM_PASSES, evaluated_node_count
 from . import storage
@@ -50,7 +50,6 @@ NODE_NAMES = {ROLE_GROUP: "GL Lighting", ROLE_EMISSION: "GL Lighting Emission",
 AOV_ROLES = {f"aov {field}": name for field, name in TERM_PASSES.items()}
 NODE_NAMES |= {role: f"{name} AOV" for role, name in AOV_ROLES.items()}
 NODE_COLOR = (0.55, 0.35, 0.15)
-_PARAMS = {p.name.capitalize(): p for p in MATERIAL_PARAMETERS}
 
 
 class MaterialSkipped(Exception):
@@ -143,7 +142,7 @@ def _fully_driven(tree: bpy.types.NodeTree, group: bpy.types.Node) -> bool:
     prefix = f'nodes["{group.name}"].inputs['
     driven = {(fc.data_path, fc.array_index) for fc in tree.animation_data.drivers
               if fc.data_path.startswith(prefix) and fc.is_valid}
-    wanted = sum(3 if _PARAMS[s.name].is_color else 1 for s in group.inputs)
+    wanted = sum(3 if PARAMETERS[s.name].is_color else 1 for s in group.inputs)
     return len(driven) == wanted
 
 
@@ -225,13 +224,7 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
         group.node_tree = primary
     group.width = 200.0
     if model_group is not None and not keep_drivers:
-        for socket in group.inputs:
-            parameter = _PARAMS[socket.name]
-            if parameter.is_color:
-                for i in range(3):
-                    drive_gl_value(socket, "default_value", i, material, parameter, i)
-            else:
-                drive_gl_value(socket, "default_value", -1, material, parameter)
+        drive_material_sockets(group, material)
     if vertex is not None and vertex.node_tree is not vertex_group:
         vertex.node_tree = vertex_group
     if choice is not None:

@@ -35,7 +35,7 @@ import bpy
 import numpy as np
 
 from . import checks, normals_math
-from .reporting import send_notes
+from .reporting import Outcome, send_notes
 
 ANALYTIC_ATTRIBUTE = "gl_analytic_normal"
 BACKUP_KEY = "gl_normals_backup"
@@ -79,10 +79,10 @@ class NormalsError(RuntimeError):
 
 
 @dataclass
-class Report:
+class NormalsOutcome(Outcome):
+    """What a normals operation did: the meshes it changed."""
+
     changed: list[str] = field(default_factory=list)
-    skipped: list[str] = field(default_factory=list)
-    warnings: list[str] = field(default_factory=list)
 
 
 # --- which meshes ---------------------------------------------------------------------------
@@ -95,7 +95,7 @@ def _users_by_mesh() -> dict[int, list[bpy.types.Object]]:
     return users
 
 
-def target_meshes(objects: Iterable[bpy.types.Object], report: Report
+def target_meshes(objects: Iterable[bpy.types.Object], report: NormalsOutcome
                   ) -> list[tuple[bpy.types.Mesh, bpy.types.Object]]:
     """Each editable mesh of ``objects`` once, with one object using it; the rest reported."""
     found: dict[int, tuple[bpy.types.Mesh, bpy.types.Object]] = {}
@@ -382,8 +382,8 @@ def restore(mesh: bpy.types.Mesh, obj: bpy.types.Object) -> float | None:
 # --- whole operations -----------------------------------------------------------------------
 
 def set_normals(objects: Iterable[bpy.types.Object], method: str,
-                angle: float = math.radians(30.0)) -> Report:
-    report = Report()
+                angle: float = math.radians(30.0)) -> NormalsOutcome:
+    report = NormalsOutcome()
     for mesh, obj in target_meshes(objects, report):
         try:
             apply_method(mesh, obj, method, angle)
@@ -394,8 +394,8 @@ def set_normals(objects: Iterable[bpy.types.Object], method: str,
     return report
 
 
-def restore_normals(objects: Iterable[bpy.types.Object]) -> Report:
-    report = Report()
+def restore_normals(objects: Iterable[bpy.types.Object]) -> NormalsOutcome:
+    report = NormalsOutcome()
     for mesh, obj in target_meshes(objects, report):
         try:
             worst = restore(mesh, obj)

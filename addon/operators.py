@@ -9,7 +9,7 @@ from . import checks, look, sync
 from .reporting import send_notes
 
 
-def _report(operator: bpy.types.Operator, report: look.Report, verb: str) -> None:
+def _report(operator: bpy.types.Operator, report: look.LookOutcome, verb: str) -> None:
     send_notes(operator, report)
     operator.report({"INFO"}, report.summary(verb))
 

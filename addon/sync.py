@@ -28,7 +28,7 @@ def signature(scene: bpy.types.Scene) -> object:
     reading = scene_reader.read_scene(scene)
     materials, objects = look.applied_objects(scene)
     shadings, _ = look.object_shadings(scene, objects)
-    planned = look.plan(scene, reading, materials, objects, shadings)
+    planned = look.tree_contents(scene, reading, materials, objects, shadings)
     return (reading.features,
             tuple((s.object.name, s.mode, s.visibility) for s in reading.sources),
             tuple(sorted(shadings.items())), scene.gl_lighting.term_passes,

@@ -16,12 +16,11 @@ from typing import Literal
 
 import bpy
 
-from .drivers import drive_gl_value
 from .equation import model
 from .equation.expr import VECTOR, Expr, input_, inputs_of, labelled, normalize
-from .equation.parameters import MATERIAL_PARAMETERS
 from .group_sockets import SocketSpec, ensure_group, final_name, group_io
-from .node_builder import connect, emit, mix_colors, set_socket_value
+from .material_sockets import drive_material_sockets, material_sockets
+from .node_builder import connect, emit, mix_colors
 from .sources import GEOMETRY_TREE, SHADER_TREE, LightSource, bind_sources
 
 VERTEX_PREFIX = "GL Vertex Model · "
@@ -33,17 +32,10 @@ FRONT, BACK = "gl_lighting_color", "gl_lighting_color_back"
 LIT_PER_VERTEX = "gl_lighting_lit_per_vertex"
 Shading = Literal["FLAT", "GOURAUD"]
 DOMAIN = {"FLAT": "FACE", "GOURAUD": "CORNER"}
-_PARAMETERS = {p.name.capitalize(): p for p in MATERIAL_PARAMETERS}
 
 
 def _digest(identity: object) -> str:
     return hashlib.sha1(repr(identity).encode()).hexdigest()[:6]
-
-
-def _material_sockets(needed: set[str]) -> list[SocketSpec]:
-    return [SocketSpec(p.name.capitalize(), "color" if p.is_color else "float",
-                       f"{p.gl_name} of the material")
-            for p in MATERIAL_PARAMETERS if f"m_{p.name}" in needed]
 
 
 def _corner_normal(tree: bpy.types.NodeTree) -> bpy.types.NodeSocket:
@@ -165,7 +157,7 @@ def build_vertex_model(scene: bpy.types.Scene, scene_features: model.SceneFeatur
                for _, n in sides]
     needed = inputs_of(outputs)
 
-    inputs = _material_sockets(needed)
+    inputs = material_sockets(needed)
     name = (f"{VERTEX_PREFIX}{shading.lower()} · {len(sources)} lights · "
             + _digest((scene.name_full, scene_features, material_features,
                        [(s.object.name_full, s.mode) for s in sources], shading)))
@@ -202,15 +194,7 @@ def build_object_group(slots: list[tuple[bpy.types.Material | None, bpy.types.No
         node = tree.nodes.new("GeometryNodeGroup")
         node.node_tree, node.location = vertex_model, (0.0, -250.0 * k)
         node.label = material.name if material else "GL default material"
-        for socket in node.inputs:
-            parameter = _PARAMETERS[socket.name]
-            if material is None:
-                set_socket_value(socket, parameter.default)
-            elif parameter.is_color:
-                for i in range(3):
-                    drive_gl_value(socket, "default_value", i, material, parameter, i)
-            else:
-                drive_gl_value(socket, "default_value", -1, material, parameter)
+        drive_material_sockets(node, material)
         for attribute in attributes:
             colors[attribute].append(node.outputs[attribute])
     geometry_socket = group_in.outputs["Geometry"]

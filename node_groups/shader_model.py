@@ -22,6 +22,7 @@ from .equation.expr import (
     normalize,
 )
 from .group_sockets import SocketSpec, built, ensure_group, group_io, mark_built
+from .material_sockets import material_sockets
 from .node_builder import connect, emit
 from .sources import SHADER_TREE, LightSource, bind_sources, light_signature, scene_signature
 
@@ -32,15 +33,6 @@ COLOR = "Color"
 TERM_PASSES = {"emission": "GL Emission", "ambient": "GL Ambient", "diffuse": "GL Diffuse",
                "specular": "GL Specular"}
 FEATURES_KEY = "gl_lighting_features"  # custom property: the features a model group encodes
-
-
-def _material_sockets(names: set[str]) -> list[SocketSpec]:
-    specs = []
-    for field, kind in model.MATERIAL_FIELDS.items():
-        if f"m_{field}" in names:
-            specs.append(SocketSpec(field.capitalize(), "color" if kind == VECTOR else "float",
-                                    f"GL_{field.upper()} of the material"))
-    return specs
 
 
 def model_group_name(scene: bpy.types.Scene, scene_features: model.SceneFeatures,
@@ -204,7 +196,7 @@ def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeature
     starts = _pass_starts(scene_features, material_features) if term_passes else {}
     needed |= inputs_of(list(starts.values()))
 
-    inputs = _material_sockets(needed)
+    inputs = material_sockets(needed)
     outputs = [SocketSpec(COLOR, "color", "GL lit colour")]
     outputs += [SocketSpec(TERM_PASSES[term], "color", f"the unclamped {term} term",
                            default=e.value if e.is_const else None)

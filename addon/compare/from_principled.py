@@ -10,6 +10,7 @@ import bpy
 
 from ...node_groups.equation import physical
 from .. import material_tree
+from ..reporting import Outcome
 from . import pbr
 
 PRINCIPLED = "ShaderNodeBsdfPrincipled"
@@ -17,10 +18,10 @@ _PASS_THROUGH = {"NodeReroute"}
 
 
 @dataclass
-class Outcome:
+class ConversionOutcome(Outcome):
+    """What Set From Principled did: the materials it set."""
+
     materials: list[str] = field(default_factory=list)
-    skipped: list[str] = field(default_factory=list)
-    warnings: list[str] = field(default_factory=list)
 
 
 def _active_output(material: bpy.types.Material) -> bpy.types.Node | None:
@@ -82,8 +83,8 @@ def gl_values(node: bpy.types.Node) -> tuple[dict[str, object], list[str]]:
     return values, linked
 
 
-def set_from_principled(materials: list[bpy.types.Material]) -> Outcome:
-    outcome = Outcome()
+def set_from_principled(materials: list[bpy.types.Material]) -> ConversionOutcome:
+    outcome = ConversionOutcome()
     for material in materials:
         node = principled_node(material)
         if node is None:

@@ -27,7 +27,7 @@ NODE_TAG = "gl_lighting_compare"  # on the temporary nodes, so a crash leaves th
 
 
 @dataclass
-class Notes:
+class PbrMapping:
     lights: list[dict] = field(default_factory=list)
     materials: list[dict] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
@@ -141,7 +141,7 @@ def _derived_material(material: bpy.types.Material, restorer: Restorer) -> dict:
 
 
 def _own_material(material: bpy.types.Material, restorer: Restorer,
-                  notes: Notes) -> dict:
+                  notes: PbrMapping) -> dict:
     record = material.get(material_tree.BACKUP)
     if record is None:  # the GL look is not in this material: it renders as it is
         return {"material": material.name, "shader": "own"}
@@ -189,10 +189,10 @@ def _derived_light(obj: bpy.types.Object, center: Vector, restorer: Restorer) ->
     return note
 
 
-def put_in_place(scene: bpy.types.Scene, restorer: Restorer, materials_mode: str) -> Notes:
+def put_in_place(scene: bpy.types.Scene, restorer: Restorer, materials_mode: str) -> PbrMapping:
     """Make the scene render physically based: derived (or the materials' own) shaders, and
     Blender light powers from the GL values of 'CLASSIC' lights."""
-    notes = Notes()
+    notes = PbrMapping()
     for material in scene_materials(scene):
         if materials_mode == "DERIVED":
             notes.materials.append(_derived_material(material, restorer))

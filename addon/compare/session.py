@@ -59,7 +59,7 @@ class Session:
         self.results: list[RenderResult] = []
         self.skipped: list[Skipped] = []
         self.warnings: list[str] = []
-        self.notes: pbr.Notes | None = None
+        self.notes: pbr.PbrMapping | None = None
         self.status, self.message = "running", ""
         self.started = time.perf_counter()
         self.index = 0
