@@ -3,7 +3,7 @@
 #
 #   ./dev.sh test [pytest args]   run tests/ under every bpy in ${GL_BPY_VERSIONS:-5.0.1 4.2.23}
 #   ./dev.sh render [args]        python -m sample_scenes.compare_main [args]  (bpy 5.0.1)
-#   ./dev.sh lint [ruff args]     ruff check                                   (bpy 5.0.1 venv)
+#   ./dev.sh lint [ruff args]     ruff check, then mypy on addon/ and node_groups/ (bpy 5.0.1 venv)
 #   ./dev.sh build [args]         build + validate the extension zip into dist/ (bpy 5.0.1)
 #   ./dev.sh venv [version]       only create/update .venv/bpy-<version>; print its path
 #   ./dev.sh bench-vertex [args]  numpy and Geometry Nodes per-vertex shading speed  (bpy 5.0.1)
@@ -171,7 +171,17 @@ cmd_render() {
 
 cmd_lint() {
     ensure_venv "$DEFAULT_BPY" tools/requirements-lint.txt
-    exec "$ROOT/.venv/bpy-$DEFAULT_BPY/bin/ruff" check "$@"
+    local venv="$ROOT/.venv/bpy-$DEFAULT_BPY"
+    "$venv/bin/ruff" check "$@"
+    # addon/ and node_groups/ import each other relatively, as subpackages of the installed
+    # extension: mypy checks them as such through a package link to the checkout.
+    local work
+    work="$(mktemp -d)"
+    # shellcheck disable=SC2064
+    trap "rm -rf '$work'" EXIT
+    ln -s "$ROOT" "$work/gl_lighting"
+    (cd "$work" && "$venv/bin/python" -m mypy --config-file "$ROOT/pyproject.toml" \
+        --cache-dir "$work/cache" -p gl_lighting.addon -p gl_lighting.node_groups)
 }
 
 cmd_build() {

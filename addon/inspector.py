@@ -14,6 +14,7 @@ never silently explains an arbitrary point.
 from __future__ import annotations
 
 import json
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass, field, replace
 
 import bpy
@@ -60,8 +61,9 @@ class LightInspection:
     def contribution(self) -> RGB:
         """att·spot·(ambient + diffuse + specular): what the light adds to the colour."""
         scale = self.att * self.spot
-        return tuple(scale * (a + d + s) for a, d, s in zip(  # type: ignore[return-value]
+        red, green, blue = (scale * (a + d + s) for a, d, s in zip(
             self.ambient, self.diffuse, self.specular, strict=True))
+        return red, green, blue
 
 
 @dataclass
@@ -95,8 +97,9 @@ def _tuples(data: dict) -> dict:
     return {k: tuple(v) if isinstance(v, list) else v for k, v in data.items()}
 
 
-def _floats(values) -> tuple[float, ...]:
-    return tuple(float(v) for v in values)
+def _floats(values: Iterable[float]) -> Vec3:
+    x, y, z = values
+    return float(x), float(y), float(z)
 
 
 @dataclass
@@ -206,6 +209,7 @@ def inspect(context: bpy.types.Context, obj: bpy.types.Object | None,
     reason = unavailable(scene, obj)
     if reason is not None:
         raise InspectionError(reason)
+    assert obj is not None  # unavailable() says why otherwise
     camera = scene.camera
     hit = _nearest(context.evaluated_depsgraph_get(), obj, Vector(location))
     material = hit.material
@@ -233,7 +237,6 @@ def inspect(context: bpy.types.Context, obj: bpy.types.Object | None,
     culled = _culled(scene, reading, material)
     position = np.array([hit.point], dtype=np.float32)
     normals = np.array([normal], dtype=np.float32)
-    shading = dict(eye=tuple(eye), view_axis=tuple(view_axis))
 
     lights, kept = [], []
     for i, source in enumerate(reading.sources):
@@ -241,7 +244,8 @@ def inspect(context: bpy.types.Context, obj: bpy.types.Object | None,
         light = numpy_shading.Light(full_light,
                                     scene_values.light_values(source, full_light.fields()))
         parts = numpy_shading.light_parts(position, normals, light, full, material_values,
-                                          features, **shading)
+                                          features, eye=tuple(eye),
+                                          view_axis=tuple(view_axis))
         if i not in culled:
             kept.append(light)
         distance = parts.get("distance")
@@ -255,7 +259,8 @@ def inspect(context: bpy.types.Context, obj: bpy.types.Object | None,
             culled=i in culled, bound=culled.get(i)))
 
     total = numpy_shading.shade(position, normals, kept, full, material_values, features,
-                                global_ambient=global_ambient, **shading)[0]
+                                global_ambient=global_ambient, eye=tuple(eye),
+                                view_axis=tuple(view_axis))[0]
     color = np.clip(total, 0.0, 1.0) if settings.clamp else total
     a_m = np.asarray(material_values["ambient"], dtype=np.float32)
     return Inspection(

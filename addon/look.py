@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
+from typing import cast
 
 import bpy
 
@@ -17,11 +18,13 @@ from ..node_groups.equation.parameters import (
     LIGHT_PARAMETERS,
     MATERIAL_PARAMETERS,
     SCENE_PARAMETERS,
+    Parameter,
 )
 from ..node_groups.geometry_model import (
     ATTRIBUTE_PREFIX,
     OBJECT_PREFIX,
     VERTEX_PREFIX,
+    Shading,
     build_attribute_group,
     build_object_group,
     build_vertex_model,
@@ -181,7 +184,7 @@ def _ensure_values(scene: bpy.types.Scene, reading: scene_reader.SceneReading) -
     """The custom properties the drivers read must exist before a driver reads them. Which
     ones this creates is recorded on the data-block itself (so a rename keeps the record),
     for revert to take them away again."""
-    owners = [(scene, SCENE_PARAMETERS)]
+    owners: list[tuple[bpy.types.ID, tuple[Parameter, ...]]] = [(scene, SCENE_PARAMETERS)]
     owners += [(source.object.data, LIGHT_PARAMETERS) for source in reading.sources]
     for id_, parameters in owners:
         created = [p.key for p in parameters if storage.ensure(id_, p)]
@@ -193,7 +196,7 @@ def unreadable_values(scene: bpy.types.Scene, reading: scene_reader.SceneReading
                       materials: list[bpy.types.Material]) -> list[str]:
     """One message per GL custom property whose raw value is not of its type (edited by
     hand or by a script): the look uses the default there (``drivers.drive_gl_value``)."""
-    owners = [(scene, SCENE_PARAMETERS)]
+    owners: list[tuple[bpy.types.ID, tuple[Parameter, ...]]] = [(scene, SCENE_PARAMETERS)]
     owners += [(source.object.data, LIGHT_PARAMETERS) for source in reading.sources]
     owners += [(material, MATERIAL_PARAMETERS) for material in materials]
     return [message for id_, parameters in owners for parameter in parameters
@@ -210,7 +213,7 @@ def _remove_created_values(scene: bpy.types.Scene) -> None:
     """Drop the GL values apply created, unless the user changed them since or another
     applied scene still reads them."""
     keep = _lights_of_other_applied_scenes(scene)
-    owners = [(scene, SCENE_PARAMETERS)]
+    owners: list[tuple[bpy.types.ID, tuple[Parameter, ...]]] = [(scene, SCENE_PARAMETERS)]
     owners += [(light, LIGHT_PARAMETERS) for light in bpy.data.lights
                if CREATED in light and light.as_pointer() not in keep and light.library is None]
     for id_, parameters in owners:
@@ -245,7 +248,7 @@ def tree_contents(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
         features = scene_reader.material_features(material, settings.prune)
         per_pixel = [o for o in users.get(material.name_full, [])
                      if shadings[o.name_full] == "PHONG"]
-        dropped = frozenset()
+        dropped: frozenset[int] = frozenset()
         if per_pixel and settings.prune and not any(o.as_pointer() in instanced
                                                     for o in per_pixel):
             dropped = culling.culled(reading, material, per_pixel,
@@ -326,7 +329,7 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
         material_tree.apply(material, scene, model, vertex, material.name_full in shared)
     vertex_models: dict[tuple[MaterialFeatures, str], bpy.types.NodeTree] = {}
 
-    def vertex_model(material_features: MaterialFeatures, shading) -> bpy.types.NodeTree:
+    def vertex_model(material_features: MaterialFeatures, shading: Shading) -> bpy.types.NodeTree:
         key = (material_features, shading)
         if key not in vertex_models:
             vertex_models[key] = build_vertex_model(
@@ -334,21 +337,23 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
         return vertex_models[key]
 
     for obj in objects:
-        shading = shadings[obj.name_full]
         obj[OBJECT_FLAG] = 1.0
-        if shading == "PHONG":
+        if shadings[obj.name_full] == "PHONG":
             vertex_shading.remove_modifier(obj)
             continue
+        shading = cast(Shading, shadings[obj.name_full])  # not PHONG: FLAT or GOURAUD
         # Slots without an editable material light with GL's default material.
-        slots = [(m, vertex_model(features[m.name_full], shading))
-                 if m is not None and m.name_full in features
-                 else (None, vertex_model(scene_reader.default_material_features(), shading))
-                 for m in (slot.material for slot in obj.material_slots)]
-        key = repr([(m.name_full if m else None, group_sockets.final_name(g))
-                    for m, g in slots])
-        if key not in cache:
-            cache[key] = build_object_group(slots, shading, reading.features.two_sided)
-        vertex_shading.ensure_modifier(obj, cache[key])
+        object_slots = [
+            (m, vertex_model(features[m.name_full], shading))
+            if m is not None and m.name_full in features
+            else (None, vertex_model(scene_reader.default_material_features(), shading))
+            for m in (slot.material for slot in obj.material_slots)]
+        slots_key = repr([(m.name_full if m else None, group_sockets.final_name(g))
+                          for m, g in object_slots])
+        if slots_key not in cache:
+            cache[slots_key] = build_object_group(object_slots, shading,
+                                                  reading.features.two_sided)
+        vertex_shading.ensure_modifier(obj, cache[slots_key])
     report.materials += [m.name for m in materials]
 
 
@@ -422,7 +427,8 @@ def _left_behind(scene: bpy.types.Scene) -> tuple[list[bpy.types.Material],
     """Applied materials, and objects carrying the look's flag or shading modifier, that no
     other applied scene shows: what was swapped off an object, unlinked or orphaned while
     applied."""
-    materials, objects = set(), set()
+    materials: set[int] = set()
+    objects: set[int] = set()
     for other in bpy.data.scenes:
         if other != scene and other.gl_lighting.is_applied:
             other_materials, other_objects = applied_objects(other)

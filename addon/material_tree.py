@@ -172,6 +172,14 @@ def _sync_role(material: bpy.types.Material, nodes: dict, role: str, bl_idname: 
     return node
 
 
+def _ensure_role(material: bpy.types.Material, nodes: dict, role: str, bl_idname: str,
+                 location: tuple[float, float]) -> bpy.types.Node:
+    """The owned node of ``role``, created if missing."""
+    node = _sync_role(material, nodes, role, bl_idname, True, location)
+    assert node is not None
+    return node
+
+
 def apply(material: bpy.types.Material, scene: bpy.types.Scene,
           model_group: bpy.types.NodeTree | None,
           vertex_group: bpy.types.NodeTree | None, keep_own: bool) -> None:
@@ -192,13 +200,13 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
     # The group node holds the only tree the material needs (so switching the shading keeps
     # the node); the per-vertex colour gets its own node only where both are needed.
     both = model_group is not None and vertex_group is not None
-    group = _sync_role(material, nodes, ROLE_GROUP, "ShaderNodeGroup", True, (x, 300.0))
+    group = _ensure_role(material, nodes, ROLE_GROUP, "ShaderNodeGroup", (x, 300.0))
     vertex = _sync_role(material, nodes, ROLE_VERTEX, "ShaderNodeGroup", both, (x, 500.0))
     choice = _sync_role(material, nodes, ROLE_CHOICE, "ShaderNodeMix", both, (x + 250.0, 450.0))
-    emission = _sync_role(material, nodes, ROLE_EMISSION, "ShaderNodeEmission", True,
-                          (x + 500.0, 300.0))
-    output = _sync_role(material, nodes, ROLE_OUTPUT, "ShaderNodeOutputMaterial", True,
-                        (x + 1000.0, 300.0))
+    emission = _ensure_role(material, nodes, ROLE_EMISSION, "ShaderNodeEmission",
+                            (x + 500.0, 300.0))
+    output = _ensure_role(material, nodes, ROLE_OUTPUT, "ShaderNodeOutputMaterial",
+                          (x + 1000.0, 300.0))
     own = _own_output(material) if keep_own else None
     linked = {name: own.inputs[name].links[0].from_socket
               for name in ("Surface", "Volume", "Displacement")
@@ -227,7 +235,7 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
         drive_material_sockets(group, material)
     if vertex is not None and vertex.node_tree is not vertex_group:
         vertex.node_tree = vertex_group
-    if choice is not None:
+    if choice is not None and vertex is not None:  # both, or neither
         color = mix_colors(tree, choice, vertex.outputs[LIT_PER_VERTEX], group.outputs[COLOR],
                            vertex.outputs[COLOR])
     else:
@@ -245,6 +253,7 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
     if own is None:
         tree.links.new(emission.outputs[0], output.inputs["Surface"])
     else:
+        assert flag is not None  # synced with own
         flag.attribute_type, flag.attribute_name = "OBJECT", OBJECT_FLAG
         _route_own(tree, mixes, linked, flag.outputs["Fac"], emission, output)
     for other in tree.nodes:

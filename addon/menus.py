@@ -23,7 +23,7 @@ SHADER_TREE = "ShaderNodeTree"
 ADD_MENU_CANDIDATES = ("NODE_MT_shader_node_add_all", "NODE_MT_add")
 _DESCRIPTIONS = {g.name: g.description for g in GROUPS}
 
-_appended_to: type | None = None
+_appended_to: type[bpy.types.Menu] | None = None
 
 
 def _node_editor(context: bpy.types.Context):
@@ -63,7 +63,7 @@ class GL_LIGHTING_OT_add_group(bpy.types.Operator):
     @classmethod
     def description(cls, context: bpy.types.Context, properties) -> str:
         text = _DESCRIPTIONS.get(properties.name)
-        return f"{properties.name}: {text}" if text else cls.__doc__
+        return f"{properties.name}: {text}" if text else (cls.__doc__ or "")
 
     @classmethod
     def poll(cls, context: bpy.types.Context) -> bool:
@@ -156,7 +156,7 @@ def draw_add_menu(self, context: bpy.types.Context) -> None:
     layout.menu(NODE_MT_gl_lighting_add.bl_idname, icon="LIGHT")
 
 
-def add_menu_class() -> type:
+def add_menu_class() -> type[bpy.types.Menu]:
     """The Add-menu class of this Blender version that draw_add_menu is appended to."""
     for name in ADD_MENU_CANDIDATES:
         menu = getattr(bpy.types, name, None)

@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import cast
 
 import bpy
 import numpy as np
@@ -170,7 +171,8 @@ def mesh_arrays(mesh: bpy.types.Mesh) -> tuple[np.ndarray, normals_math.Polygons
     sizes = np.empty(len(mesh.polygons), dtype=np.int32)
     mesh.polygons.foreach_get("loop_total", sizes)
     offsets = np.concatenate(([0], np.cumsum(sizes, dtype=np.int64)))
-    return positions.reshape(-1, 3), normals_math.Polygons(corner_verts, offsets)
+    return positions.reshape(-1, 3), normals_math.Polygons(corner_verts.astype(np.int64),
+                                                           offsets)
 
 
 def corner_normals(mesh: bpy.types.Mesh) -> np.ndarray:
@@ -254,7 +256,8 @@ def _vertex_normals(mesh: bpy.types.Mesh, method: str) -> np.ndarray:
             raise NormalsError(f"'{ANALYTIC_ATTRIBUTE}' of mesh '{mesh.name}' is not finite")
         return normals_math.normalized(values)  # zero: "no normal", keeps Blender's default
     positions, polygons = mesh_arrays(mesh)
-    return normals_math.vertex_normals(positions, polygons, method)
+    # the other _CUSTOM_METHODS are the weightings of normals_math
+    return normals_math.vertex_normals(positions, polygons, cast(normals_math.Method, method))
 
 
 def apply_method(mesh: bpy.types.Mesh, obj: bpy.types.Object, method: str,

@@ -72,7 +72,8 @@ class Polygons:
         loop_total = np.asarray(loop_total, dtype=np.int64).reshape(-1)
         if np.any(loop_start != np.concatenate(([0], np.cumsum(loop_total)[:-1]))):
             raise ValueError("faces must be stored one after another, as Blender does")
-        return cls(corner_verts, np.concatenate(([0], np.cumsum(loop_total))))
+        return cls(np.asarray(corner_verts, dtype=np.int64),
+                   np.concatenate(([0], np.cumsum(loop_total))))
 
     @classmethod
     def from_faces(cls, faces: Iterable[Sequence[int]]) -> Polygons:
@@ -207,8 +208,10 @@ def _vertex_sums(positions: npt.ArrayLike, polygons: Polygons, method: Method
     weights = _corner_weights(p, polygons, method) * _norms(unit)  # degenerate faces: 0
     contributions = weights[:, None] * unit
     sums = np.stack([np.bincount(polygons.corner_verts, contributions[:, axis],
-                                 minlength=p.shape[0]) for axis in range(3)], axis=1)
-    return sums, np.bincount(polygons.corner_verts, weights, minlength=p.shape[0])
+                                 minlength=p.shape[0]) for axis in range(3)],
+                    axis=1).astype(np.float64, copy=False)
+    return sums, np.bincount(polygons.corner_verts, weights,
+                             minlength=p.shape[0]).astype(np.float64, copy=False)
 
 
 def vertex_normals(positions: npt.ArrayLike, polygons: Polygons, method: Method = "ANGLE",

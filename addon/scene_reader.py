@@ -7,7 +7,12 @@ from dataclasses import dataclass, field
 
 import bpy
 
-from ..node_groups.equation.model import LightFeatures, MaterialFeatures, SceneFeatures
+from ..node_groups.equation.model import (
+    LightFeatures,
+    LightType,
+    MaterialFeatures,
+    SceneFeatures,
+)
 from ..node_groups.equation.parameters import (
     LIGHT_PARAMETERS,
     MATERIAL_PARAMETERS,
@@ -22,7 +27,7 @@ from . import storage
 _LIGHT = by_name(LIGHT_PARAMETERS)
 _MATERIAL = by_name(MATERIAL_PARAMETERS)
 _SCENE = by_name(SCENE_PARAMETERS)
-GL_TYPES = {"POINT": "POINT", "SPOT": "SPOT", "SUN": "SUN"}
+GL_TYPES: dict[str, LightType] = {"POINT": "POINT", "SPOT": "SPOT", "SUN": "SUN"}
 
 
 @dataclass
@@ -43,10 +48,10 @@ def _native_live(id_: bpy.types.ID, *paths: str) -> bool:
     return any(storage.is_animated(id_, p) for p in paths)
 
 
-def full_light_features(gl_type: str) -> LightFeatures:
+def full_light_features(gl_type: LightType) -> LightFeatures:
     """Every term a light of this type can have: the unpruned tree (for comparisons)."""
     local = gl_type != "SUN"
-    return LightFeatures(gl_type, ambient=True, diffuse=True, specular=True,  # type: ignore[arg-type]
+    return LightFeatures(gl_type, ambient=True, diffuse=True, specular=True,
                          attenuation=(True, True, True) if local else None,
                          cone=gl_type == "SPOT", spot_exponent=gl_type == "SPOT")
 
@@ -65,8 +70,9 @@ def light_features(light: bpy.types.Light, mode: str) -> LightFeatures:
                              cone=gl_type == "SPOT", spot_exponent=False)
     attenuation = None
     if gl_type != "SUN":
-        k = tuple(_live(light, _LIGHT[n], 0.0) for n in (
-            "constant_attenuation", "linear_attenuation", "quadratic_attenuation"))
+        k = (_live(light, _LIGHT["constant_attenuation"], 0.0),
+             _live(light, _LIGHT["linear_attenuation"], 0.0),
+             _live(light, _LIGHT["quadratic_attenuation"], 0.0))
         unit = (not k[1] and not k[2] and not _live(light, _LIGHT["constant_attenuation"], 1.0))
         attenuation = None if unit else k
     return LightFeatures(
@@ -74,7 +80,7 @@ def light_features(light: bpy.types.Light, mode: str) -> LightFeatures:
         ambient=_live(light, _LIGHT["ambient"], 0.0),
         diffuse=_live(light, _LIGHT["diffuse"], 0.0),
         specular=_live(light, _LIGHT["specular"], 0.0),
-        attenuation=attenuation,  # type: ignore[arg-type]
+        attenuation=attenuation,
         cone=gl_type == "SPOT",
         spot_exponent=gl_type == "SPOT" and _live(light, _LIGHT["spot_exponent"], 0.0),
     )
@@ -161,11 +167,13 @@ def read_scene(scene: bpy.types.Scene) -> SceneReading:
                             "colour temperature")
         features = (light_features(light, mode) if settings.prune
                     else full_light_features(GL_TYPES[light.type]))
-        sources.append(LightSource(obj, features, mode, light_visibility(scene, obj)))
+        visibility = light_visibility(scene, obj)
+        assert visibility is not None  # gl_light_objects keeps the lights that may render
+        sources.append(LightSource(obj, features, mode, visibility))
     if len(sources) > 8:
         warnings.append(f"{len(sources)} lights: more than GL's 8 are supported here, each "
                         "adds about 20–30 nodes to every material")
-    features = SceneFeatures(
+    scene_features = SceneFeatures(
         lights=tuple(s.features for s in sources),
         global_ambient=not settings.prune or _live(scene, _SCENE["global_ambient"], 0.0),
         local_viewer=settings.local_viewer,
@@ -173,7 +181,7 @@ def read_scene(scene: bpy.types.Scene) -> SceneReading:
         specular_model=settings.specular_model,
         clamp=settings.clamp,
     )
-    return SceneReading(features, sources, warnings)
+    return SceneReading(scene_features, sources, warnings)
 
 
 def material_features(material: bpy.types.Material, prune: bool = True) -> MaterialFeatures:

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import bpy
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..node_groups.equation.model import MaterialFeatures
 from ..node_groups.equation.numpy_shading import Light
@@ -34,15 +35,15 @@ def _unit_z_axis(obj: bpy.types.Object) -> np.ndarray:
 
 # What a Physical light's source group gives for its GL-only fields: no ambient, the
 # inverse-square law (0, 0, 1), no spot exponent.
-_PHYSICAL: dict[str, object] = {
+_PHYSICAL: dict[str, ArrayLike] = {
     "ambient": (0.0, 0.0, 0.0), "constant_attenuation": 0.0, "linear_attenuation": 0.0,
     "quadratic_attenuation": 1.0, "spot_exponent": 0.0}
 
 
-def light_values(source: LightSource, names: Iterable[str]) -> dict[str, object]:
+def light_values(source: LightSource, names: Iterable[str]) -> dict[str, ArrayLike]:
     """The light's fields ``names`` (of :data:`model.LIGHT_FIELDS`)."""
     obj, data = source.object, source.object.data
-    values: dict[str, object] = {}
+    values: dict[str, ArrayLike] = {}
     for name in names:
         if name == "position":
             values[name] = np.array(obj.matrix_world.translation, dtype=np.float64)
@@ -85,7 +86,7 @@ def global_ambient(scene: bpy.types.Scene) -> np.ndarray:
 
 
 def material(material: bpy.types.Material | None, prune: bool
-             ) -> tuple[MaterialFeatures, dict[str, object]]:
+             ) -> tuple[MaterialFeatures, dict[str, ArrayLike]]:
     """The features and values a slot lights with: its material's when the GL look is on
     it, GL's default material otherwise (as the per-vertex groups do)."""
     if material is None or not material_tree.is_applied(material):
@@ -94,6 +95,6 @@ def material(material: bpy.types.Material | None, prune: bool
     return scene_reader.material_features(material, prune), material_values(material)
 
 
-def material_values(material: bpy.types.Material) -> dict[str, object]:
+def material_values(material: bpy.types.Material) -> dict[str, ArrayLike]:
     """The material's GL values by :data:`model.MATERIAL_FIELDS` name."""
     return {p.name: storage.get_value(material, p) for p in MATERIAL_PARAMETERS}

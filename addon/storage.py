@@ -25,6 +25,20 @@ def get_value(id_: bpy.types.ID, parameter: Parameter) -> Value:
     return validated(parameter, raw)
 
 
+def get_color(id_: bpy.types.ID, parameter: Parameter) -> tuple[float, float, float]:
+    """:func:`get_value` of a colour parameter."""
+    value = get_value(id_, parameter)
+    assert isinstance(value, tuple), parameter.key
+    return value
+
+
+def get_float(id_: bpy.types.ID, parameter: Parameter) -> float:
+    """:func:`get_value` of a float parameter."""
+    value = get_value(id_, parameter)
+    assert not isinstance(value, tuple), parameter.key
+    return value
+
+
 def problem(id_: bpy.types.ID, parameter: Parameter) -> str | None:
     """A message naming the property if its raw value cannot be read as the GL value."""
     raw = id_.get(parameter.key)
@@ -51,8 +65,11 @@ def validated(parameter: Parameter, value) -> Value:
     values = tuple(float(c) for c in value) if parameter.is_color else (float(value),)
     if any(math.isnan(v) for v in values):
         raise ValueError(f"{parameter.gl_name} cannot be NaN; the value was left unchanged")
-    values = tuple(min(max(v, parameter.min), parameter.max) for v in values)
-    return values if parameter.is_color else values[0]  # type: ignore[return-value]
+    low, high = parameter.min, parameter.max
+    if parameter.is_color:
+        red, green, blue = (min(max(v, low), high) for v in values)
+        return red, green, blue
+    return min(max(values[0], low), high)
 
 
 def ensure(id_: bpy.types.ID, parameter: Parameter) -> bool:

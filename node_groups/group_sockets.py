@@ -79,8 +79,8 @@ def _apply_spec(item, spec: SocketSpec) -> None:
     item.description = spec.description
     if spec.default is not None and hasattr(item, "default_value"):
         value = spec.default
-        if spec.kind == "color" and len(value) == 3:  # type: ignore[arg-type]
-            value = (*value, 1.0)  # type: ignore[misc]
+        if spec.kind == "color" and isinstance(value, tuple) and len(value) == 3:
+            value = (*value, 1.0)
         item.default_value = value
     if spec.min is not None and hasattr(item, "min_value"):
         item.min_value = spec.min

@@ -133,9 +133,9 @@ def emit(tree: bpy.types.NodeTree, outputs: list[Expr], bind: Mapping[str, objec
     def source(e: Expr):
         if e.op == "CONST":
             return e.value
-        if e.op == "INPUT":
+        if e.name is not None:  # an input: only inputs have a name
             try:
-                return bind[e.name]  # type: ignore[index]
+                return bind[e.name]
             except KeyError:
                 raise KeyError(f"nothing bound to input {e.name!r}") from None
         return made[id(e)]

@@ -16,7 +16,15 @@ from .drivers import Var, drive, drive_gl_value
 from .equation.model import LIGHT_FIELDS, LightFeatures
 from .equation.parameters import LIGHT_PARAMETERS, SCENE_PARAMETERS, by_name
 from .equation.physical import gl_color_driver_expression
-from .group_sockets import SocketSpec, built, ensure_group, fit_name, group_io, mark_built
+from .group_sockets import (
+    SocketKind,
+    SocketSpec,
+    built,
+    ensure_group,
+    fit_name,
+    group_io,
+    mark_built,
+)
 from .visibility import Visibility, factor
 
 SHADER_TREE = "ShaderNodeTree"
@@ -49,7 +57,7 @@ def scene_group_name(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> st
     return fit_name(SCENE_PREFIX, scene.name, _KIND_SUFFIX[tree_type])
 
 
-def _socket_kind(field: str) -> str:
+def _socket_kind(field: str) -> SocketKind:
     if field in ("ambient", "diffuse", "specular"):
         return "color"
     return "vector" if LIGHT_FIELDS[field] == "vector" else "float"
@@ -127,7 +135,7 @@ def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.
     if existing is not None and _reads_only(existing, (obj, light)):
         return existing
     fields = source.features.fields()
-    outputs = [SocketSpec(f, _socket_kind(f)) for f in fields]  # type: ignore[arg-type]
+    outputs = [SocketSpec(f, _socket_kind(f)) for f in fields]
     tree = ensure_group(name, tree_type, [], outputs)
     tree[OWNER_KEY] = obj.name
     _, group_out = group_io(tree, 200.0)

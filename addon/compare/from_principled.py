@@ -70,15 +70,15 @@ def gl_values(node: bpy.types.Node) -> tuple[dict[str, object], list[str]]:
     linked: list[str] = []
     tint = _value(node, "Specular Tint", linked)
     strength = _value(node, "Emission Strength", linked) or 0.0
-    emission = _value(node, "Emission Color", linked) or (0.0, 0.0, 0.0)
+    red, green, blue = _value(node, "Emission Color", linked) or (0.0, 0.0, 0.0)
     values = physical.gl_from_principled(
-        base_color=_value(node, "Base Color", linked),  # type: ignore[arg-type]
-        metallic=_value(node, "Metallic", linked),  # type: ignore[arg-type]
-        roughness=_value(node, "Roughness", linked),  # type: ignore[arg-type]
-        ior=_value(node, "IOR", linked) or 1.5,  # type: ignore[arg-type]
-        ior_level=_value(node, "Specular IOR Level", linked) or 0.5,  # type: ignore[arg-type]
+        base_color=_value(node, "Base Color", linked),
+        metallic=_value(node, "Metallic", linked),
+        roughness=_value(node, "Roughness", linked),
+        ior=_value(node, "IOR", linked) or 1.5,
+        ior_level=_value(node, "Specular IOR Level", linked) or 0.5,
         tint=tint if isinstance(tint, tuple) else (1.0, 1.0, 1.0),
-        emission=tuple(c * strength for c in emission),  # type: ignore[arg-type, union-attr]
+        emission=(red * strength, green * strength, blue * strength),
     )
     return values, linked
 

@@ -11,6 +11,7 @@ so that black pixels do not divide by zero.
 from __future__ import annotations
 
 import math
+from typing import TypedDict
 
 import numpy as np
 
@@ -31,7 +32,19 @@ def difference(render: np.ndarray, reference: np.ndarray) -> np.ndarray:
     return np.where(finite, np.abs(np.where(finite, a, 0.0) - np.where(finite, b, 0.0)), 0.0)
 
 
-def compare(render: np.ndarray, reference: np.ndarray) -> dict[str, float | int]:
+class Difference(TypedDict):
+    """How far a render is from the reference (the fields of ``records.RenderResult``)."""
+
+    rmse: float
+    psnr: float
+    max_abs: float
+    mean_abs: float
+    nonfinite: int
+    max_rel: float
+    covered_pixels: int
+
+
+def compare(render: np.ndarray, reference: np.ndarray) -> Difference:
     if render.shape != reference.shape:
         raise ValueError(f"render is {render.shape[1]}×{render.shape[0]}, the reference "
                          f"{reference.shape[1]}×{reference.shape[0]}")

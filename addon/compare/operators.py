@@ -124,7 +124,7 @@ class GL_LIGHTING_OT_compare(bpy.types.Operator):
             shadings=tuple(s for s in plan.SHADINGS if s in self.shadings),
             specular_models=tuple(m for m in plan.SPECULAR_MODELS
                                   if m in self.specular_models),
-            resolution=tuple(self.resolution), size=self.size,  # type: ignore[arg-type]
+            resolution=tuple(self.resolution), size=self.size,
             materials=self.materials, max_bounces=self.max_bounces,
             filter_width=round(self.filter_width, 6), gl_samples=self.gl_samples,
             eevee_samples=self.eevee_samples, view_transform=self.view_transform)
@@ -224,34 +224,34 @@ class GL_LIGHTING_OT_compare(bpy.types.Operator):
             return {"CANCELLED"}
         if event.type == "ESC":
             session.cancel()
-            return self._stop(context)
+            return self._stop(context, session)
         if event.type != "TIMER":
             return {"RUNNING_MODAL"}  # the scene must not change under the comparison
         try:
             more = session.step()
         except Exception as error:
             session.finish("failed", str(error) or type(error).__name__)
-            return self._stop(context)
+            return self._stop(context, session)
         state.publish(session.scene.name_full, session.snapshot())
         _redraw(context)
         if more:
             return {"RUNNING_MODAL"}
         session.finish("completed")
-        return self._stop(context)
+        return self._stop(context, session)
 
     def cancel(self, context: bpy.types.Context) -> None:
         if self._session is not None:
             self._session.cancel()
-            self._stop(context)
+            self._stop(context, self._session)
 
-    def _stop(self, context: bpy.types.Context) -> set[str]:
+    def _stop(self, context: bpy.types.Context, session: Session) -> set[str]:
         wm = context.window_manager
         if self._timer is not None:
             wm.event_timer_remove(self._timer)
             self._timer = None
         wm.progress_end()
-        session, self._session = self._session, None
-        result = self._end(context, session)  # type: ignore[arg-type]
+        self._session = None
+        result = self._end(context, session)
         _redraw(context)
         return result
 

@@ -84,7 +84,6 @@ def _uses_nodes(material: bpy.types.Material) -> bool:
 
 
 def _derived_material(material: bpy.types.Material, restorer: Restorer) -> dict:
-    gl = {p.name: storage.get_value(material, p) for p in MATERIAL_PARAMETERS}
     if not _uses_nodes(material):
         restorer.set(material, "use_nodes", True)
     tree = material.node_tree
@@ -101,8 +100,9 @@ def _derived_material(material: bpy.types.Material, restorer: Restorer) -> dict:
 
     right = max((n.location.x for n in tree.nodes), default=0.0) + 300.0
     shaders = []
-    diffuse, specular, emission = gl["diffuse"], gl["specular"], gl["emission"]
-    shininess = float(gl["shininess"])
+    diffuse, specular, emission = (storage.get_color(material, _MATERIAL[n])
+                                   for n in ("diffuse", "specular", "emission"))
+    shininess = storage.get_float(material, _MATERIAL["shininess"])
     if any(diffuse):
         node = new("ShaderNodeBsdfDiffuse", right, -600.0)
         node.inputs["Color"].default_value = (*diffuse, 1.0)
@@ -137,7 +137,8 @@ def _derived_material(material: bpy.types.Material, restorer: Restorer) -> dict:
     output.is_active_output = True
     return {"material": material.name, "base_color": list(diffuse),
             "glossy_color": list(glossy), "roughness": roughness,
-            "emission": list(emission), "gl_ambient": list(gl["ambient"])}
+            "emission": list(emission),
+            "gl_ambient": list(storage.get_color(material, _MATERIAL["ambient"]))}
 
 
 def _own_material(material: bpy.types.Material, restorer: Restorer,
@@ -167,12 +168,12 @@ def _own_material(material: bpy.types.Material, restorer: Restorer,
 
 def _derived_light(obj: bpy.types.Object, center: Vector, restorer: Restorer) -> dict:
     light = obj.data
-    diffuse = storage.get_value(light, _LIGHT["diffuse"])
-    coefficients = tuple(float(storage.get_value(light, _LIGHT[n])) for n in (
-        "constant_attenuation", "linear_attenuation", "quadratic_attenuation"))
+    diffuse = storage.get_color(light, _LIGHT["diffuse"])
+    coefficients = (storage.get_float(light, _LIGHT["constant_attenuation"]),
+                    storage.get_float(light, _LIGHT["linear_attenuation"]),
+                    storage.get_float(light, _LIGHT["quadratic_attenuation"]))
     distance = (obj.matrix_world.translation - center).length
-    color, energy = physical.light_power(light.type, diffuse, coefficients,  # type: ignore
-                                         distance)
+    color, energy = physical.light_power(light.type, diffuse, coefficients, distance)
     restorer.set(light, "color", color)
     restorer.set(light, "energy", energy)
     for name, neutral in (("use_temperature", False), ("exposure", 0.0)):  # 5.0 lights

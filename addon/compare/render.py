@@ -48,11 +48,11 @@ def set_up(scene: bpy.types.Scene, restorer: Restorer, width: int, height: int,
                         ("filter_size", max(filter_width, 0.0))):
         restorer.set(render, name, value)
     cycles = scene.cycles
-    for name, value in (("use_denoising", False), ("use_adaptive_sampling", False),
-                        ("time_limit", 0.0), ("sample_clamp_direct", 0.0),
-                        ("sample_clamp_indirect", 0.0), ("pixel_filter_type", "GAUSSIAN"),
-                        ("filter_width", max(filter_width, 0.01))):
-        restorer.set(cycles, name, value)
+    for name, setting in (("use_denoising", False), ("use_adaptive_sampling", False),
+                          ("time_limit", 0.0), ("sample_clamp_direct", 0.0),
+                          ("sample_clamp_indirect", 0.0), ("pixel_filter_type", "GAUSSIAN"),
+                          ("filter_width", max(filter_width, 0.01))):
+        restorer.set(cycles, name, setting)
     _exr_output(render.image_settings, restorer)
 
 

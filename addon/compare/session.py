@@ -123,10 +123,11 @@ class Session:
             if self._phase == "PBR":
                 self._report_restore_errors(self._physical.restore())
             self._phase = "GL"
-            variant = (item.shading, item.specular_model)
-            if variant != self._variant:
-                self._use_variant(*variant)  # type: ignore[arg-type]
-                self._variant = variant  # type: ignore[assignment]
+            shading, specular_model = item.shading, item.specular_model
+            assert shading is not None and specular_model is not None  # a GL item has both
+            if (shading, specular_model) != self._variant:
+                self._use_variant(shading, specular_model)
+                self._variant = (shading, specular_model)
         return time.perf_counter() - start
 
     def _use_variant(self, shading: str, specular_model: str) -> None:
@@ -138,7 +139,11 @@ class Session:
                 report_ = look.apply(self.scene)
             except look.LookError as error:
                 raise render.RenderFailed(f"the GL look cannot be applied: {error}") from None
-            self._gl.on_restore(lambda: (look.revert(self.scene), sync.forget(self.scene)))
+            def restore() -> None:
+                look.revert(self.scene)
+                sync.forget(self.scene)
+
+            self._gl.on_restore(restore)
             sync.remember(self.scene)
             self.warnings += [w for w in report_.warnings + report_.skipped
                               if w not in self.warnings]

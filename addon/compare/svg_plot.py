@@ -14,7 +14,7 @@ COLORS = {"BLINN": "#d95f02", "PHONG": "#1b9e77", None: "#7570b3"}
 LADDER_COLOR = "#2b6cb0"
 
 
-def _decades(low: float, high: float) -> tuple[float, float]:
+def _decades(low: float, high: float) -> tuple[int, int]:
     return math.floor(math.log10(low)), math.ceil(math.log10(high))
 
 
@@ -100,7 +100,8 @@ def plot(renders: list[dict]) -> str:
         out.append(_marker(shape, px(r["seconds"]), py(r["rmse"]), color,
                            hollow=r["engine"] == "EEVEE", title=title))
 
-    legend = [("Cycles (samples per pixel)", None)]
+    legend: list[tuple[str, tuple[str, str | None] | None]] = [
+        ("Cycles (samples per pixel)", None)]
     legend += [(f"GL {s.lower()}", ("shape", s)) for s in ("FLAT", "GOURAUD", "PHONG")]
     legend += [(f"{m.title()} specular", ("color", m)) for m in ("BLINN", "PHONG")]
     legend += [("hollow: EEVEE", ("hollow", None)), ("EEVEE physically based",

@@ -279,11 +279,11 @@ def _evaluate(order: list[Expr], outputs: list[Expr], env: Mapping[str, Value],
     values: dict[int, Value] = {}
 
     def value_of(e: Expr) -> Value:
-        if e.op == "CONST":
+        if e.value is not None:  # a constant
             return point(e.value)
-        if e.op == "INPUT":
+        if e.name is not None:  # an input
             try:
-                return env[e.name]  # type: ignore[index]
+                return env[e.name]
             except KeyError:
                 raise KeyError(f"no range bound for input {e.name!r}") from None
         return values[id(e)]
@@ -292,7 +292,9 @@ def _evaluate(order: list[Expr], outputs: list[Expr], env: Mapping[str, Value],
         args = [value_of(a) for a in e.args]
         vector_args = e.kind != FLOAT or any(a.kind != FLOAT for a in e.args)
         if e.op == "DOT_PRODUCT" and e.args[0] is e.args[1]:
-            value: Value = _self_dot(args[0])
+            vector = args[0]
+            assert isinstance(vector, Region)
+            value: Value = _self_dot(vector)
         else:
             value = (VECTOR_RULES if vector_args else FLOAT_RULES)[e.op](*args)
         if e in known:

@@ -19,7 +19,8 @@ from collections.abc import Callable
 from typing import Literal
 
 Kind = Literal["float", "vector"]
-Value = float | tuple[float, float, float]
+Vec3 = tuple[float, float, float]
+Value = float | Vec3
 
 FLOAT: Kind = "float"
 VECTOR: Kind = "vector"
@@ -165,31 +166,51 @@ _FLOAT_FOLD: dict[str, Callable[..., float]] = {
 }
 
 
-def _fold_vector(op: str, args: tuple[Value, ...]) -> Value:
+_COMPONENTWISE: dict[str, Callable[[float, float], float]] = {
+    "ADD": lambda a, b: a + b, "SUBTRACT": lambda a, b: a - b, "MULTIPLY": lambda a, b: a * b,
+    "MAXIMUM": max, "MINIMUM": min}
+
+
+def _vector(value: Value | None) -> Vec3:
+    assert isinstance(value, tuple), value
+    return value
+
+
+def _scalar(value: Value | None) -> float:
+    assert isinstance(value, float), value
+    return value
+
+
+def _dot3(a: Vec3, b: Vec3) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _fold_vector(op: str, args: tuple[Value | None, ...]) -> Value:
+    a = _vector(args[0])
     if op == "SCALE":
-        v, s = args
-        return tuple(c * s for c in v)  # type: ignore[return-value]
-    if op == "DOT_PRODUCT":
-        return sum(p * q for p, q in zip(*args, strict=True))  # type: ignore[arg-type]
+        s = _scalar(args[1])
+        return (a[0] * s, a[1] * s, a[2] * s)
     if op == "LENGTH":
-        return math.sqrt(sum(c * c for c in args[0]))  # type: ignore[union-attr]
+        return math.sqrt(_dot3(a, a))
     if op == "NORMALIZE":
-        n = math.sqrt(sum(c * c for c in args[0]))  # type: ignore[union-attr]
-        return tuple(c / n if n else 0.0 for c in args[0])  # type: ignore[union-attr,return-value]
+        n = math.sqrt(_dot3(a, a))
+        return (a[0] / n, a[1] / n, a[2] / n) if n else (0.0, 0.0, 0.0)
     if op == CLAMP01:
-        return tuple(min(max(c, 0.0), 1.0) for c in args[0])  # type: ignore[union-attr,return-value]
-    f = {"ADD": float.__add__, "SUBTRACT": float.__sub__, "MULTIPLY": float.__mul__,
-         "MAXIMUM": max, "MINIMUM": min}[op]
-    return tuple(f(p, q) for p, q in zip(*args, strict=True))  # type: ignore[arg-type,return-value]
+        return (min(max(a[0], 0.0), 1.0), min(max(a[1], 0.0), 1.0), min(max(a[2], 0.0), 1.0))
+    b = _vector(args[1])
+    if op == "DOT_PRODUCT":
+        return _dot3(a, b)
+    f = _COMPONENTWISE[op]
+    return (f(a[0], b[0]), f(a[1], b[1]), f(a[2], b[2]))
 
 
 def _is(e: Expr, v: float) -> bool:
     """Whether e is the constant v (a float, or a vector with every component v)."""
     if not e.is_const:
         return False
-    if e.kind == FLOAT:
-        return e.value == v
-    return all(c == v for c in e.value)  # type: ignore[union-attr]
+    if isinstance(e.value, tuple):
+        return all(c == v for c in e.value)
+    return e.value == v
 
 
 def _zero(kind: Kind) -> Expr:
@@ -352,7 +373,7 @@ def topological(outputs: list[Expr]) -> list[Expr]:
 def inputs_of(outputs: list[Expr]) -> set[str]:
     """Names of the inputs the outputs depend on (what a backend must bind)."""
     names: set[str] = set()
-    for e in topological(outputs):
-        names.update(a.name for a in e.args if a.op == "INPUT")
-    names.update(e.name for e in outputs if e.op == "INPUT")
-    return names  # type: ignore[return-value]
+    for e in topological(outputs):  # only inputs have a name
+        names.update(a.name for a in e.args if a.name is not None)
+    names.update(e.name for e in outputs if e.name is not None)
+    return names

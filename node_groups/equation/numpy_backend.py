@@ -14,7 +14,7 @@ from collections.abc import Callable, Mapping
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike
 
-from .expr import CLAMP01, FLOAT, VECTOR, Expr, topological
+from .expr import CLAMP01, VECTOR, Expr, Kind, topological
 
 
 def _divide(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -87,7 +87,7 @@ _SELF_DOT_OPS = {"LENGTH", "NORMALIZE"}
 
 def _nonnegative(e: Expr) -> bool:
     """Whether e is max(x, c) with a constant c >= 0 (the GL ⊙ operator's result)."""
-    return e.op == "MAXIMUM" and any(a.is_const and a.kind == FLOAT and a.value >= 0
+    return e.op == "MAXIMUM" and any(isinstance(a.value, float) and a.value >= 0
                                      for a in e.args)
 
 
@@ -101,10 +101,10 @@ def _component_first(value: np.ndarray, kind: str, rank: int) -> np.ndarray:
     return np.moveaxis(value, -1, 0).reshape((3, *padded))
 
 
-_plans: dict[tuple[int, ...], tuple[list[Expr], list[Expr], dict[str, str]]] = {}
+_plans: dict[tuple[int, ...], tuple[list[Expr], list[Expr], dict[str, Kind]]] = {}
 
 
-def _plan(outputs: list[Expr]) -> tuple[list[Expr], dict[str, str]]:
+def _plan(outputs: list[Expr]) -> tuple[list[Expr], dict[str, Kind]]:
     """The evaluation order and input kinds of a graph, worked out once per graph (chunked
     evaluation calls this for the same graph many times). The cache holds the outputs, so
     their ids stay theirs."""
@@ -112,7 +112,7 @@ def _plan(outputs: list[Expr]) -> tuple[list[Expr], dict[str, str]]:
     if key not in _plans:
         order = topological(outputs)
         kinds = {a.name: a.kind for e in [*order, *outputs] for a in (*e.args, e)
-                 if a.op == "INPUT"}
+                 if a.name is not None}
         _plans[key] = (list(outputs), order, kinds)
     _, order, kinds = _plans[key]
     return order, kinds
@@ -132,9 +132,9 @@ def evaluate(outputs: list[Expr], env: Mapping[str, ArrayLike],
     def value_of(e: Expr) -> np.ndarray:
         if e.op == "CONST":
             return _component_first(np.asarray(e.value, dtype=dtype), e.kind, rank)
-        if e.op == "INPUT":
+        if e.name is not None:  # an input: only inputs have a name
             try:
-                raw = arrays[e.name]  # type: ignore[index]
+                raw = arrays[e.name]
             except KeyError:
                 raise KeyError(f"no value bound for input {e.name!r}") from None
             return _component_first(raw, e.kind, rank)

@@ -13,7 +13,9 @@ installed: drivers read them with native RNA paths such as ``["gl_diffuse"][0]``
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import cast
 
 
 @dataclass(frozen=True)
@@ -101,7 +103,9 @@ def raw_problem(parameter: Parameter, raw: object) -> str | None:
     numbers), or None if it can. The add-on never stores such a value, but the properties
     are public and artists edit them; the value then counts as its default."""
     if parameter.is_color:
+        # an ID property array has a length and indexes, like a sequence
         fits = (not isinstance(raw, (str, bytes)) and hasattr(raw, "__len__")
-                and len(raw) == 3 and all(_is_number(c) for c in raw))  # type: ignore[arg-type]
+                and len(cast(Sequence[object], raw)) == 3
+                and all(_is_number(c) for c in cast(Sequence[object], raw)))
         return None if fits else "not a colour of three numbers"
     return None if _is_number(raw) else "not a number"

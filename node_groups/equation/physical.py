@@ -141,13 +141,13 @@ def gl_from_principled(base_color: RGB, metallic: float, roughness: float, ior: 
     metallic = min(max(metallic, 0.0), 1.0)
     diffuse = tuple(c * (1.0 - metallic) for c in base_color)
     f_dielectric = dielectric_f0(ior, ior_level)
-    f0 = tuple(f_dielectric * t * (1.0 - metallic) + b * metallic
-               for t, b in zip(tint, base_color, strict=True))
+    red, green, blue = (f_dielectric * t * (1.0 - metallic) + b * metallic
+                        for t, b in zip(tint, base_color, strict=True))
     shininess = shininess_from_roughness(roughness)
     return {
         "diffuse": diffuse,
         "ambient": diffuse,
-        "specular": specular_from_glossy(f0, shininess),  # type: ignore[arg-type]
+        "specular": specular_from_glossy((red, green, blue), shininess),
         "shininess": shininess,
         "emission": emission,
     }

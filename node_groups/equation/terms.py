@@ -25,6 +25,7 @@ from .expr import (
     less_than,
     max_,
     min_,
+    mul,
     mul_add,
     normalize,
     pow_,
@@ -52,12 +53,12 @@ def lighting_normal(normal: Expr, backfacing: Expr, two_sided: bool) -> Expr:
 
 def ambient(a_m: Operand, a_l: Operand) -> Expr:
     """a_cm * a_cli: the light's ambient colour reflected by the material."""
-    return labelled(a_m * a_l, "ambient")
+    return labelled(mul(a_m, a_l), "ambient")
 
 
 def diffuse(n_dot_l: Expr, d_m: Operand, d_l: Operand) -> Expr:
     """(n ⊙ l) d_cm * d_cli: Lambert's cosine law."""
-    return labelled(labelled(d_m * d_l, "d_m·d_l") * labelled(max_(n_dot_l, 0.0), "n⊙l"),
+    return labelled(labelled(mul(d_m, d_l), "d_m·d_l") * labelled(max_(n_dot_l, 0.0), "n⊙l"),
                     "diffuse")
 
 
@@ -86,7 +87,7 @@ def specular(cosine: Expr, n_dot_l: Expr, s_m: Operand, s_l: Operand,
     n . l > 0 (0^0 = 1 in GL and in Blender's POWER)."""
     highlight = labelled(front_facing(n_dot_l) * labelled(pow_(cosine, shininess), "cos^s"),
                          "f·cos^s")
-    return labelled(labelled(s_m * s_l, "s_m·s_l") * highlight, "specular")
+    return labelled(labelled(mul(s_m, s_l), "s_m·s_l") * highlight, "specular")
 
 
 def attenuation(d: Expr | None, d2: Expr | None, k_c: Operand, k_l: Operand,
