@@ -136,3 +136,19 @@ def test_a_spot_cone_that_misses_the_box_bounds_to_zero_and_one_that_touches_doe
     aside = ref.light("SPOT", axis=np.array([math.sin(math.radians(60)), 0.0,
                                              math.cos(math.radians(60))]), **spot)
     assert _bound(aside, (-1, -1, -1), (1, 1, 1)) == 0.0
+
+
+def test_a_term_added_to_the_model_is_bounded_with_no_change_to_the_bounds(monkeypatch):
+    sun = ref.light("SUN", axis=np.array([0.0, 0.0, 1.0]), diffuse=np.ones(3),
+                    specular=np.zeros(3))
+    before = _bound(sun, (-1, -1, -1), (1, 1, 1))
+    original = model.light_term
+    monkeypatch.setattr(model, "light_term",
+                        lambda *a, **k: original(*a, **k) + (0.25, 0.25, 0.25))
+    bounds._light_term.cache_clear()
+    try:
+        after = _bound(sun, (-1, -1, -1), (1, 1, 1))
+    finally:
+        monkeypatch.undo()
+        bounds._light_term.cache_clear()
+    assert after == pytest.approx(before + 0.25, rel=1e-12)

@@ -11,7 +11,7 @@ so that black pixels do not divide by zero.
 from __future__ import annotations
 
 import math
-from typing import TypedDict
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -32,8 +32,9 @@ def difference(render: np.ndarray, reference: np.ndarray) -> np.ndarray:
     return np.where(finite, np.abs(np.where(finite, a, 0.0) - np.where(finite, b, 0.0)), 0.0)
 
 
-class Difference(TypedDict):
-    """How far a render is from the reference (the fields of ``records.RenderResult``)."""
+@dataclass(frozen=True)
+class Difference:
+    """How far a render is from the reference (``records.RenderResult`` carries it)."""
 
     rmse: float
     psnr: float
@@ -58,12 +59,12 @@ def compare(render: np.ndarray, reference: np.ndarray) -> Difference:
         max_rel = float((diff[covered] / base).max())
     else:
         max_rel = 0.0
-    return {
-        "rmse": rmse,
-        "psnr": float(psnr),
-        "max_abs": float(diff.max()) if diff.size else 0.0,
-        "mean_abs": float(diff.mean()) if diff.size else 0.0,
-        "nonfinite": nonfinite(render),
-        "max_rel": max_rel,
-        "covered_pixels": int(covered.sum()),
-    }
+    return Difference(
+        rmse=rmse,
+        psnr=float(psnr),
+        max_abs=float(diff.max()) if diff.size else 0.0,
+        mean_abs=float(diff.mean()) if diff.size else 0.0,
+        nonfinite=nonfinite(render),
+        max_rel=max_rel,
+        covered_pixels=int(covered.sum()),
+    )

@@ -7,11 +7,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from .metrics import Difference
+
 
 @dataclass(frozen=True)
-class RenderResult:
+class RenderResult(Difference):
     """One finished render, its time and its error against the converged reference
-    (``metrics.compare``'s numbers), and the files written for it."""
+    (``metrics.compare``'s numbers, the fields of :class:`metrics.Difference`), and the
+    files written for it."""
 
     name: str
     label: str
@@ -23,13 +26,6 @@ class RenderResult:
     specular_model: str | None
     seconds: float  # the render alone
     prepare_seconds: float  # switching the scene to it first
-    rmse: float
-    psnr: float
-    max_abs: float
-    mean_abs: float
-    nonfinite: int
-    max_rel: float
-    covered_pixels: int
     exr: str
     png: str
     heatmap: str | None = None

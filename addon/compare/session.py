@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from dataclasses import asdict
 from pathlib import Path
 
 import bpy
@@ -184,7 +185,7 @@ class Session:
             name=item.name, label=item.label, engine=item.engine, look=item.look,
             role=item.role, samples=item.samples, shading=item.shading,
             specular_model=item.specular_model, seconds=seconds, prepare_seconds=prepare,
-            **metrics.compare(rgba, self._reference), exr=exr.name,
+            **asdict(metrics.compare(rgba, self._reference)), exr=exr.name,
             png=f"{item.name}.png", heatmap=heatmap, heatmap_max=heatmap_max))
 
     # --- ending ----------------------------------------------------------------------------
