@@ -5,11 +5,12 @@ term added to the model is bounded with no change here.
 
 A float is an :class:`Interval`. A vector is a :class:`Region`: a box (an interval per
 component), an interval of its length and a cone (every non-zero vector of the set lies
-within ``angle`` of ``axis``). Each operation has one rule in :data:`RULES` that keeps what it
-can of all three, so a direction survives NORMALIZE (the spot cone's test) and a length
-survives DOT_PRODUCT (cosines of unit vectors stay in [-1, 1]). Rules follow Blender's
-semantics, as every backend does (x/0 = 0, a negative base to a fractional power = 0,
-normalize(0) = 0) and GL's 0·x = 0, also for x = inf (:func:`expr.mul`'s folding).
+within ``angle`` of ``axis``). Each operation has one rule (:data:`FLOAT_RULES`,
+:data:`VECTOR_RULES`) that keeps what it can of all three, so a direction survives
+NORMALIZE (the spot cone's test) and a length survives DOT_PRODUCT (cosines of unit vectors
+stay in [-1, 1]). Rules follow Blender's semantics, as every backend does (x/0 = 0, a
+negative base to a fractional power = 0, normalize(0) = 0) and GL's 0·x = 0, also for
+x = inf (:func:`expr.mul`'s folding).
 """
 
 from __future__ import annotations
@@ -150,16 +151,19 @@ def _divide(a: Interval, b: Interval) -> Interval:
     return Interval(lo, hi)
 
 
-def _power(a: Interval, b: Interval) -> Interval:
-    """For a base ≥ 0, a^b is monotonic in each argument: the corners bound it. A negative
-    base gives ±|a|^b or 0."""
-    base = Interval(max(a.lo, 0.0), max(a.hi, 0.0))
+def _power_of_nonnegative(base: Interval, b: Interval) -> Interval:
+    """For a base ≥ 0, a^b is monotonic in each argument: the corners bound it (and 1 at a
+    base of 1)."""
     corners = [blender_power(x, y) for x in (base.lo, base.hi) for y in (b.lo, b.hi)]
-    if base.contains(1.0):
-        corners.append(1.0)
-    result = Interval.of(*corners)
+    return Interval.of(*corners, *([1.0] if base.contains(1.0) else []))
+
+
+def _power(a: Interval, b: Interval) -> Interval:
+    """a^b; a negative base gives ±|a|^b (an integer exponent) or 0."""
+    result = _power_of_nonnegative(Interval(max(a.lo, 0.0), max(a.hi, 0.0)), b)
     if a.lo < 0.0:
-        largest = max(blender_power(a.magnitude, y) for y in (b.lo, b.hi))
+        size = Interval(0.0 if a.contains(0.0) else abs(a.hi), a.magnitude)
+        largest = _power_of_nonnegative(size, b).hi
         result = Interval(min(result.lo, -largest, 0.0), max(result.hi, largest))
     return result
 
@@ -214,13 +218,14 @@ def _sum(a: Region, b: Region, sign: float) -> Region:
 
 
 def _scale(v: Region, s: Interval) -> Region:
-    direction: dict = {}
+    """v·s: a factor of one sign keeps (or reverses) the direction and scales the length."""
+    axis, angle = v.axis, ANY_ANGLE
     if s.lo > 0.0:
-        direction = dict(axis=v.axis, angle=v.angle)
+        angle = v.angle
     elif s.hi < 0.0:
-        direction = dict(axis=tuple(-c for c in v.axis), angle=v.angle)
-    return Region.of_box([c * s for c in v.box], v.norm * Interval(
-        min(abs(s.lo), abs(s.hi)) if not s.contains(0.0) else 0.0, s.magnitude), **direction)
+        axis, angle = (-v.axis[0], -v.axis[1], -v.axis[2]), v.angle
+    size = Interval(0.0 if s.contains(0.0) else min(abs(s.lo), abs(s.hi)), s.magnitude)
+    return Region.of_box([c * s for c in v.box], v.norm * size, axis, angle)
 
 
 def _normalize(v: Region) -> Region:
