@@ -4,7 +4,7 @@
 ``location`` (the BVH of its loop triangles), interpolates the triangle's corner normals
 there as Cycles does (world-space unit corner normals, barycentric weights), and
 evaluates every factor of every GL light with the numpy evaluator, from the same expression
-graph the node trees are built from (``node_groups/model.py``, OpenGL ES 1.1 §2.12.1).
+graph the node trees are built from (``node_groups/equation/model.py``, OpenGL ES 1.1 §2.12.1).
 
 Rule for a location off the surface: it is refused when the nearest surface point is farther
 than ``FAR_FRACTION`` of the object's bounding-box diagonal, so a cursor left somewhere else
