@@ -90,16 +90,22 @@ class Region:
         """A region with what the box implies about its length and direction, met with
         the length and cone known besides."""
         b = (box[0], box[1], box[2])
-        nearest = math.sqrt(sum(0.0 if c.contains(0.0) else min(c.lo * c.lo, c.hi * c.hi)
-                                for c in b))
-        farthest = math.sqrt(sum(c.magnitude ** 2 for c in b))
-        box_norm = Interval(nearest, farthest)
+        nearest = farthest = half_diagonal = distance = 0.0
+        center = []
+        for c in b:  # (written out: culling evaluates this for every node of every light)
+            low, high = abs(c.lo), abs(c.hi)
+            if c.lo > 0.0 or c.hi < 0.0:
+                nearest += min(low, high) ** 2
+            farthest += max(low, high) ** 2
+            center.append((c.lo + c.hi) * 0.5)
+            half_diagonal += ((c.hi - c.lo) * 0.5) ** 2
+            distance += center[-1] ** 2
+        box_norm = Interval(math.sqrt(nearest), math.sqrt(farthest))
         # the cone around the box's centre that holds its bounding sphere
-        center = [(c.lo + c.hi) / 2 for c in b]
-        half_diagonal = math.sqrt(sum(((c.hi - c.lo) / 2) ** 2 for c in b))
-        distance = math.sqrt(sum(c * c for c in center))
+        half_diagonal, distance = math.sqrt(half_diagonal), math.sqrt(distance)
         if half_diagonal < distance and math.asin(half_diagonal / distance) < angle:
-            axis, angle = _unit(center), math.asin(half_diagonal / distance)
+            axis = (center[0] / distance, center[1] / distance, center[2] / distance)
+            angle = math.asin(half_diagonal / distance)
         return Region(b, box_norm if norm is None else box_norm.meet(norm), axis, angle)
 
 
@@ -108,10 +114,16 @@ Value = Interval | Region
 
 def point(value: ArrayLike) -> Value:
     """The set of one value (a float or a 3-vector)."""
+    if isinstance(value, float | int):
+        return Interval(float(value), float(value))
     array = np.asarray(value, dtype=np.float64)
     if array.ndim == 0:
         return Interval(float(array), float(array))
-    return box(array.tolist(), array.tolist())
+    x, y, z = array.tolist()
+    length = math.sqrt(x * x + y * y + z * z)
+    return Region((Interval(x, x), Interval(y, y), Interval(z, z)), Interval(length, length),
+                  (x / length, y / length, z / length) if length else (0.0, 0.0, 1.0),
+                  0.0 if length else ANY_ANGLE)
 
 
 def box(low: Sequence[float], high: Sequence[float]) -> Region:
@@ -122,11 +134,6 @@ def box(low: Sequence[float], high: Sequence[float]) -> Region:
 def unit_vectors() -> Region:
     """Every unit vector (a normal, the direction to the eye)."""
     return Region.of_box([Interval(-1.0, 1.0)] * 3, Interval(1.0, 1.0))
-
-
-def _unit(v: Sequence[float]) -> tuple[float, float, float]:
-    n = math.sqrt(sum(c * c for c in v))
-    return (v[0] / n, v[1] / n, v[2] / n) if n else (0.0, 0.0, 1.0)
 
 
 def _angle_between(a: Sequence[float], b: Sequence[float]) -> float:
