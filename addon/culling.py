@@ -17,14 +17,15 @@ any frame).
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 import bpy
 from mathutils import Vector
+from numpy.typing import ArrayLike
 
 from ..node_groups.equation import bounds
-from ..node_groups.equation.model import SceneFeatures
+from ..node_groups.equation.model import MaterialFeatures, SceneFeatures
 from ..node_groups.equation.numpy_shading import Light
 from ..node_groups.sources import LightSource
 from . import scene_reader, scene_values
@@ -73,13 +74,25 @@ def light_facts(source: LightSource) -> LightFacts:
                       _animated(source.object) or _animated(source.object.data))
 
 
-def contribution_bound(facts: LightFacts, material: bpy.types.Material,
-                       scene: SceneFeatures, region: bounds.Region) -> float:
-    """The largest value the light can add to any channel of ``material`` within the
+@dataclass(frozen=True)
+class MaterialFacts:
+    """What the bound reads of one material, read once for all its lights."""
+
+    features: MaterialFeatures
+    values: Mapping[str, ArrayLike]
+
+
+def material_facts(material: bpy.types.Material) -> MaterialFacts:
+    return MaterialFacts(scene_reader.material_features(material),
+                         scene_values.material_values(material))
+
+
+def contribution_bound(light: LightFacts, material: MaterialFacts, scene: SceneFeatures,
+                       region: bounds.Region) -> float:
+    """The largest value the light can add to any channel of the material within the
     region: the bound of its term of the equation (``bounds.light_term_bound``)."""
-    return bounds.light_term_bound(
-        facts.light.features, scene_reader.material_features(material), scene,
-        facts.light.values, scene_values.material_values(material), region)
+    return bounds.light_term_bound(light.light.features, material.features, scene,
+                                   light.light.values, material.values, region)
 
 
 def culled(reading: scene_reader.SceneReading, material: bpy.types.Material,
@@ -93,7 +106,8 @@ def culled(reading: scene_reader.SceneReading, material: bpy.types.Material,
     if region is None:
         return frozenset()
     facts = facts if facts is not None else [light_facts(s) for s in reading.sources]
-    found = [(contribution_bound(fact, material, reading.features, region), i)
+    material_read = material_facts(material)
+    found = [(contribution_bound(fact, material_read, reading.features, region), i)
              for i, fact in enumerate(facts) if not fact.animated]
     dropped, budget = [], tolerance
     for bound, i in sorted(found):

@@ -183,9 +183,12 @@ def _culled(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
     shadings, _ = look.object_shadings(scene, users)
     dropped = look.tree_contents(scene, reading, [material], users, shadings)[material.name_full][1]
     region = culling.world_box(users) if dropped else None
-    return {i: culling.contribution_bound(culling.light_facts(reading.sources[i]), material,
-                                          reading.features, region)
-            for i in sorted(dropped)} if region else {}
+    if region is None:
+        return {}
+    material_read = culling.material_facts(material)
+    return {i: culling.contribution_bound(culling.light_facts(reading.sources[i]),
+                                          material_read, reading.features, region)
+            for i in sorted(dropped)}
 
 
 def unavailable(scene: bpy.types.Scene | None, obj: bpy.types.Object | None) -> str | None:

@@ -145,10 +145,13 @@ def test_a_term_added_to_the_model_is_bounded_with_no_change_to_the_bounds(monke
     original = model.light_term
     monkeypatch.setattr(model, "light_term",
                         lambda *a, **k: original(*a, **k) + (0.25, 0.25, 0.25))
-    bounds._light_term.cache_clear()
+    caches = (bounds._light_term, bounds._light_term_bound)
+    for cache in caches:
+        cache.cache_clear()
     try:
         after = _bound(sun, (-1, -1, -1), (1, 1, 1))
     finally:
         monkeypatch.undo()
-        bounds._light_term.cache_clear()
+        for cache in caches:
+            cache.cache_clear()
     assert after == pytest.approx(before + 0.25, rel=1e-12)

@@ -338,11 +338,27 @@ def light_term_bound(light: model.LightFeatures, material: model.MaterialFeature
     """The largest value :func:`model.light_term` of one light can add to any channel of
     any point in ``positions``, for every normal and view direction (0: the term is 0
     there, e.g. a spot cone that misses them all)."""
+    return _light_term_bound(light, material, scene, _values_key(light_values),
+                             _values_key(material_values), positions)
+
+
+def _values_key(values: Mapping[str, ArrayLike]) -> tuple[tuple[str, tuple[float, ...]], ...]:
+    return tuple(sorted((k, tuple(np.asarray(v, dtype=np.float64).ravel().tolist()))
+                        for k, v in values.items()))
+
+
+# Every rebuild check of the live look culls again with the same lights and materials.
+@functools.lru_cache(maxsize=1 << 16)
+def _light_term_bound(light: model.LightFeatures, material: model.MaterialFeatures,
+                      scene: model.SceneFeatures,
+                      light_values: tuple[tuple[str, tuple[float, ...]], ...],
+                      material_values: tuple[tuple[str, tuple[float, ...]], ...],
+                      positions: Region) -> float:
     term, cosine, order = _light_term(light, material, scene)
     env: dict[str, Value] = {"position": positions, "normal": unit_vectors(),
                              "view": unit_vectors()}
-    env |= {f"L0_{k}": point(v) for k, v in light_values.items()}
-    env |= {f"m_{k}": point(v) for k, v in material_values.items()}
+    env |= {f"L0_{k}": point(v[0] if len(v) == 1 else v) for k, v in light_values}
+    env |= {f"m_{k}": point(v[0] if len(v) == 1 else v) for k, v in material_values}
     # The specular cosine is a cosine of unit vectors (Phong's r = 2(n·l)n − l has |r| = 1),
     # which the length rules cannot see in r's formula.
     (value,) = _evaluate(order, [term], env, {cosine: Interval(0.0, 1.0)})
