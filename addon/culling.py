@@ -17,7 +17,7 @@ any frame).
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import bpy
@@ -25,7 +25,7 @@ from mathutils import Vector
 from numpy.typing import ArrayLike
 
 from ..node_groups.equation import bounds
-from ..node_groups.equation.model import MaterialFeatures, SceneFeatures
+from ..node_groups.equation.model import LightFeatures, MaterialFeatures, SceneFeatures
 from ..node_groups.equation.numpy_shading import Light
 from ..node_groups.sources import LightSource
 from . import scene_reader, scene_values
@@ -51,13 +51,16 @@ def _may_deform(obj: bpy.types.Object) -> bool:
         getattr(data, "shape_keys", None))
 
 
-def world_box(objects: Iterable[bpy.types.Object]) -> bounds.Region | None:
-    """The box around the world-space bounding boxes of the objects."""
+Box = tuple[list[float], list[float]]
+
+
+def world_box(objects: Iterable[bpy.types.Object]) -> Box | None:
+    """The lowest and highest corner of the world-space bounding boxes of the objects."""
     corners = [obj.matrix_world @ Vector(corner) for obj in objects for corner in obj.bound_box]
     if not corners:
         return None
-    return bounds.box([min(c[i] for c in corners) for i in range(3)],
-                      [max(c[i] for c in corners) for i in range(3)])
+    return ([min(c[i] for c in corners) for i in range(3)],
+            [max(c[i] for c in corners) for i in range(3)])
 
 
 @dataclass(frozen=True)
@@ -87,12 +90,22 @@ def material_facts(material: bpy.types.Material) -> MaterialFacts:
                          scene_values.material_values(material))
 
 
-def contribution_bound(light: LightFacts, material: MaterialFacts, scene: SceneFeatures,
-                       region: bounds.Region) -> float:
-    """The largest value the light can add to any channel of the material within the
-    region: the bound of its term of the equation (``bounds.light_term_bound``)."""
-    return bounds.light_term_bound(light.light.features, material.features, scene,
-                                   light.light.values, material.values, region)
+def contribution_bounds(lights: Sequence[LightFacts], material: MaterialFacts,
+                        scene: SceneFeatures, box: Box) -> list[float]:
+    """The largest value each light can add to any channel of the material within the
+    box: the bound of its term of the equation (``bounds.light_term_bounds``, once for all
+    the lights of the same features)."""
+    found = [0.0] * len(lights)
+    groups: dict[LightFeatures, list[int]] = {}
+    for i, facts in enumerate(lights):
+        groups.setdefault(facts.light.features, []).append(i)
+    for features, members in groups.items():
+        group = bounds.light_term_bounds(features, material.features, scene,
+                                         [lights[i].light.values for i in members],
+                                         material.values, *box)
+        for i, bound in zip(members, group, strict=True):
+            found[i] = bound
+    return found
 
 
 def culled(reading: scene_reader.SceneReading, material: bpy.types.Material,
@@ -102,13 +115,13 @@ def culled(reading: scene_reader.SceneReading, material: bpy.types.Material,
     ``light_facts``, when the caller culls many materials."""
     if not objects or _animated(material) or any(_animated(o) for o in objects):
         return frozenset()
-    region = world_box(objects)
-    if region is None:
+    box = world_box(objects)
+    if box is None:
         return frozenset()
     facts = facts if facts is not None else [light_facts(s) for s in reading.sources]
-    material_read = material_facts(material)
-    found = [(contribution_bound(fact, material_read, reading.features, region), i)
-             for i, fact in enumerate(facts) if not fact.animated]
+    still = [i for i, fact in enumerate(facts) if not fact.animated]
+    found = zip(contribution_bounds([facts[i] for i in still], material_facts(material),
+                                    reading.features, box), still, strict=True)
     dropped, budget = [], tolerance
     for bound, i in sorted(found):
         if bound == 0.0:

@@ -182,13 +182,14 @@ def _culled(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
     users = [o for o in objects if any(s.material == material for s in o.material_slots)]
     shadings, _ = look.object_shadings(scene, users)
     dropped = look.tree_contents(scene, reading, [material], users, shadings)[material.name_full][1]
-    region = culling.world_box(users) if dropped else None
-    if region is None:
+    box = culling.world_box(users) if dropped else None
+    if box is None:
         return {}
-    material_read = culling.material_facts(material)
-    return {i: culling.contribution_bound(culling.light_facts(reading.sources[i]),
-                                          material_read, reading.features, region)
-            for i in sorted(dropped)}
+    indices = sorted(dropped)
+    found = culling.contribution_bounds([culling.light_facts(reading.sources[i])
+                                         for i in indices], culling.material_facts(material),
+                                        reading.features, box)
+    return dict(zip(indices, found, strict=True))
 
 
 def unavailable(scene: bpy.types.Scene | None, obj: bpy.types.Object | None) -> str | None:

@@ -93,21 +93,21 @@ def test_a_lights_bound_holds_the_reference_anywhere_in_the_box(
                                   material=material, scene=scene).max())
                   for view in _unit_rows(rng, 8))
     lit = _model_light(light)
-    bound = bounds.light_term_bound(
+    (bound,) = bounds.light_term_bounds(
         lit.features, model.MaterialFeatures(specular=True, shininess=True),
-        model.SceneFeatures(specular_model=specular_model), lit.values,
-        {k: material[k] for k in ("ambient", "diffuse", "specular", "shininess")},
-        bounds.box(low, high))
+        model.SceneFeatures(specular_model=specular_model), [lit.values],
+        {k: material[k] for k in ("ambient", "diffuse", "specular", "shininess")}, low, high)
     assert largest <= bound * (1 + 1e-9) + 1e-12
 
 
 def _bound(light: dict, low, high, specular_model: str = "BLINN") -> float:
     lit = _model_light(light)
-    return bounds.light_term_bound(
+    (bound,) = bounds.light_term_bounds(
         lit.features, model.MaterialFeatures(specular=True, shininess=True),
-        model.SceneFeatures(specular_model=specular_model), lit.values,
+        model.SceneFeatures(specular_model=specular_model), [lit.values],
         {"ambient": (0.2,) * 3, "diffuse": (0.8, 0.5, 0.1), "specular": (0.5,) * 3,
-         "shininess": 16.0}, bounds.box(low, high))
+         "shininess": 16.0}, low, high)
+    return bound
 
 
 def test_the_bound_is_the_sum_of_the_colours_with_every_cosine_at_one():
@@ -145,7 +145,7 @@ def test_a_term_added_to_the_model_is_bounded_with_no_change_to_the_bounds(monke
     original = model.light_term
     monkeypatch.setattr(model, "light_term",
                         lambda *a, **k: original(*a, **k) + (0.25, 0.25, 0.25))
-    caches = (bounds._light_term, bounds._light_term_bound)
+    caches = (bounds._light_term, bounds._light_term_bounds)
     for cache in caches:
         cache.cache_clear()
     try:
@@ -155,3 +155,20 @@ def test_a_term_added_to_the_model_is_bounded_with_no_change_to_the_bounds(monke
         for cache in caches:
             cache.cache_clear()
     assert after == pytest.approx(before + 0.25, rel=1e-12)
+
+
+@settings(max_examples=20, deadline=None)
+@given(lights=st.lists(gl_light(), min_size=2, max_size=6))
+def test_lights_bounded_together_get_the_bounds_they_get_alone(lights):
+    material = {"ambient": (0.2,) * 3, "diffuse": (0.8, 0.5, 0.1), "specular": (0.5,) * 3,
+                "shininess": 16.0}
+    args = (model.MaterialFeatures(specular=True, shininess=True), model.SceneFeatures())
+    for kind in ("POINT", "SPOT", "SUN"):
+        same = [_model_light(light) for light in lights if light["type"] == kind]
+        if not same:
+            continue
+        together = bounds.light_term_bounds(same[0].features, *args, [lit.values for lit in same],
+                                            material, (-1, -1, -1), (1, 2, 1))
+        alone = [bounds.light_term_bounds(lit.features, *args, [lit.values], material,
+                                          (-1, -1, -1), (1, 2, 1))[0] for lit in same]
+        np.testing.assert_allclose(together, alone, rtol=1e-12)

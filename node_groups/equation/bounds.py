@@ -11,6 +11,9 @@ NORMALIZE (the spot cone's test) and a length survives DOT_PRODUCT (cosines of u
 stay in [-1, 1]). Rules follow Blender's semantics, as every backend does (x/0 = 0, a
 negative base to a fractional power = 0, normalize(0) = 0) and GL's 0·x = 0, also for
 x = inf (:func:`expr.mul`'s folding).
+
+The ends of the ranges are numpy arrays that broadcast: one evaluation bounds many lights
+of the same features at once (culling bounds every light for every material).
 """
 
 from __future__ import annotations
@@ -24,33 +27,47 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import model
-from .expr import CLAMP01, FLOAT, Expr, blender_power, topological
+from .expr import CLAMP01, FLOAT, VECTOR, Expr, Kind, topological
 
 # A comparison decides only when its sides are this far apart: the renderer compares in
 # float32, so a point on a spot cone's edge (GL: lit) may land on either side.
 COMPARISON_MARGIN = 1e-6
+ANY_ANGLE = math.pi
+
+Array = np.ndarray
 
 
-def _product(a: float, b: float) -> float:
+def _array(value: ArrayLike) -> Array:
+    return np.asarray(value, dtype=np.float64)
+
+
+def _product(a: Array, b: Array) -> Array:
     """a·b with 0·inf = 0 (GL's 0·x)."""
-    return 0.0 if a == 0.0 or b == 0.0 else a * b
+    with np.errstate(invalid="ignore"):
+        return np.where((a == 0.0) | (b == 0.0), 0.0, a * b)
 
 
 @dataclass(frozen=True)
 class Interval:
-    lo: float
-    hi: float
+    lo: Array
+    hi: Array
 
     @staticmethod
-    def of(*values: float) -> Interval:
-        return Interval(min(values), max(values))
+    def of(*values: ArrayLike) -> Interval:
+        arrays = np.broadcast_arrays(*(_array(v) for v in values))
+        return Interval(np.minimum.reduce(arrays), np.maximum.reduce(arrays))
+
+    @staticmethod
+    def exact(value: ArrayLike) -> Interval:
+        array = _array(value)
+        return Interval(array, array)
 
     @property
-    def magnitude(self) -> float:
-        return max(abs(self.lo), abs(self.hi))
+    def magnitude(self) -> Array:
+        return np.maximum(np.abs(self.lo), np.abs(self.hi))
 
-    def contains(self, value: float) -> bool:
-        return self.lo <= value <= self.hi
+    def contains(self, value: ArrayLike) -> Array:
+        return (self.lo <= value) & (value <= self.hi)
 
     def __add__(self, other: Interval) -> Interval:
         return Interval(self.lo + other.lo, self.hi + other.hi)
@@ -62,137 +79,152 @@ class Interval:
         return self + -other
 
     def __mul__(self, other: Interval) -> Interval:
-        if self.lo >= 0.0 and other.lo >= 0.0:  # the common case: colours, lengths
-            return Interval(_product(self.lo, other.lo), _product(self.hi, other.hi))
         return Interval.of(_product(self.lo, other.lo), _product(self.lo, other.hi),
                            _product(self.hi, other.lo), _product(self.hi, other.hi))
 
     def meet(self, other: Interval) -> Interval:
-        """The intersection (both hold); the first if rounding leaves them disjoint."""
-        lo, hi = max(self.lo, other.lo), min(self.hi, other.hi)
-        return Interval(lo, hi) if lo <= hi else self
+        """The intersection (both hold); the first where rounding leaves them disjoint."""
+        lo, hi = np.maximum(self.lo, other.lo), np.minimum(self.hi, other.hi)
+        apart = lo > hi
+        return Interval(np.where(apart, self.lo, lo), np.where(apart, self.hi, hi))
 
 
-ANY_ANGLE = math.pi
+Vec = tuple[Array, Array, Array]
 
 
 @dataclass(frozen=True)
 class Region:
     box: tuple[Interval, Interval, Interval]
     norm: Interval
-    axis: tuple[float, float, float] = (0.0, 0.0, 1.0)
-    angle: float = ANY_ANGLE
+    axis: Vec
+    angle: Array
 
     @staticmethod
     def of_box(box: Sequence[Interval], norm: Interval | None = None,
-               axis: tuple[float, float, float] = (0.0, 0.0, 1.0), angle: float = ANY_ANGLE,
-               ) -> Region:
+               axis: Vec | None = None, angle: ArrayLike = ANY_ANGLE) -> Region:
         """A region with what the box implies about its length and direction, met with
         the length and cone known besides."""
         b = (box[0], box[1], box[2])
-        nearest = farthest = half_diagonal = distance = 0.0
-        center = []
-        for c in b:  # (written out: culling evaluates this for every node of every light)
-            low, high = abs(c.lo), abs(c.hi)
-            if c.lo > 0.0 or c.hi < 0.0:
-                nearest += min(low, high) ** 2
-            farthest += max(low, high) ** 2
-            center.append((c.lo + c.hi) * 0.5)
-            half_diagonal += ((c.hi - c.lo) * 0.5) ** 2
-            distance += center[-1] ** 2
-        box_norm = Interval(math.sqrt(nearest), math.sqrt(farthest))
+        low = [np.abs(c.lo) for c in b]
+        high = [np.abs(c.hi) for c in b]
+        apart = [(c.lo > 0.0) | (c.hi < 0.0) for c in b]
+        nearest = sum(np.where(a, np.minimum(p, q), 0.0) ** 2
+                      for a, p, q in zip(apart, low, high, strict=True))
+        farthest = sum(np.maximum(p, q) ** 2 for p, q in zip(low, high, strict=True))
+        box_norm = Interval(np.sqrt(nearest), np.sqrt(farthest))
         # the cone around the box's centre that holds its bounding sphere
-        half_diagonal, distance = math.sqrt(half_diagonal), math.sqrt(distance)
-        if half_diagonal < distance and math.asin(half_diagonal / distance) < angle:
-            axis = (center[0] / distance, center[1] / distance, center[2] / distance)
-            angle = math.asin(half_diagonal / distance)
-        return Region(b, box_norm if norm is None else box_norm.meet(norm), axis, angle)
+        center = [(c.lo + c.hi) * 0.5 for c in b]
+        half_diagonal = np.sqrt(sum(((c.hi - c.lo) * 0.5) ** 2 for c in b))
+        distance = np.sqrt(sum(c * c for c in center))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            box_angle = np.where(half_diagonal < distance,
+                                 np.arcsin(np.minimum(half_diagonal / distance, 1.0)),
+                                 ANY_ANGLE)
+            box_axis = [np.where(distance > 0.0, c / distance, 0.0) for c in center]
+        given = _array(angle)
+        wider = box_angle < given
+        axis = axis or (np.zeros(()), np.zeros(()), np.ones(()))
+        return Region(b, box_norm if norm is None else box_norm.meet(norm),
+                      (np.where(wider, box_axis[0], axis[0]),
+                       np.where(wider, box_axis[1], axis[1]),
+                       np.where(wider, box_axis[2], axis[2])),
+                      np.minimum(box_angle, given))
 
 
 Value = Interval | Region
 
 
-def point(value: ArrayLike) -> Value:
-    """The set of one value (a float or a 3-vector)."""
-    if isinstance(value, float | int):
-        return Interval(float(value), float(value))
-    array = np.asarray(value, dtype=np.float64)
-    if array.ndim == 0:
-        return Interval(float(array), float(array))
-    x, y, z = array.tolist()
-    length = math.sqrt(x * x + y * y + z * z)
-    return Region((Interval(x, x), Interval(y, y), Interval(z, z)), Interval(length, length),
-                  (x / length, y / length, z / length) if length else (0.0, 0.0, 1.0),
-                  0.0 if length else ANY_ANGLE)
+def exact(value: ArrayLike, kind: Kind) -> Value:
+    """The set of one value: a float (or an array of them, one per light), or a 3-vector
+    (an array (..., 3))."""
+    array = _array(value)
+    if kind == FLOAT:
+        return Interval(array, array)
+    return box(array, array)
 
 
-def box(low: Sequence[float], high: Sequence[float]) -> Region:
-    """Every vector between ``low`` and ``high`` component by component."""
-    return Region.of_box([Interval(a, b) for a, b in zip(low, high, strict=True)])
+def box(low: ArrayLike, high: ArrayLike) -> Region:
+    """Every vector between ``low`` and ``high`` (arrays (..., 3)) component by component."""
+    lo, hi = _array(low), _array(high)
+    return Region.of_box([Interval(lo[..., i], hi[..., i]) for i in range(3)])
 
 
 def unit_vectors() -> Region:
     """Every unit vector (a normal, the direction to the eye)."""
-    return Region.of_box([Interval(-1.0, 1.0)] * 3, Interval(1.0, 1.0))
+    return Region.of_box([Interval(_array(-1.0), _array(1.0))] * 3, Interval.exact(1.0))
 
 
-def _angle_between(a: Sequence[float], b: Sequence[float]) -> float:
-    return math.acos(max(-1.0, min(1.0, sum(p * q for p, q in zip(a, b, strict=True)))))
+def _dot3(a: Vec, b: Vec) -> Array:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-def _cosines(low: float, high: float) -> Interval:
+def _angle_between(a: Vec, b: Vec) -> Array:
+    return np.arccos(np.clip(_dot3(a, b), -1.0, 1.0))
+
+
+def _cosines(low: Array, high: Array) -> Interval:
     """cos over angles [low, high] within [0, π] (cos falls on it)."""
-    return Interval(math.cos(min(high, math.pi)), math.cos(max(low, 0.0)))
+    return Interval(np.cos(np.minimum(high, math.pi)), np.cos(np.maximum(low, 0.0)))
 
 
 # --- float rules -------------------------------------------------------------------------
 
 def _divide(a: Interval, b: Interval) -> Interval:
-    if b.lo == b.hi == 0.0:
-        return Interval(0.0, 0.0)
-    if b.lo > 0.0 or b.hi < 0.0:
-        return a * Interval.of(1.0 / b.lo, 1.0 / b.hi)
-    # the quotient is unbounded near b = 0, and 0 at it
-    lo = 0.0 if (a.lo >= 0.0 and b.lo >= 0.0) or (a.hi <= 0.0 and b.hi <= 0.0) else -math.inf
-    hi = 0.0 if (a.lo >= 0.0 and b.hi <= 0.0) or (a.hi <= 0.0 and b.lo >= 0.0) else math.inf
-    return Interval(lo, hi)
+    zero = (b.lo == 0.0) & (b.hi == 0.0)
+    apart = (b.lo > 0.0) | (b.hi < 0.0)
+    with np.errstate(divide="ignore"):
+        quotient = a * Interval.of(1.0 / np.where(apart, b.lo, 1.0),
+                                   1.0 / np.where(apart, b.hi, 1.0))
+    # across b = 0 the quotient is unbounded, and 0 at it
+    lo = np.where(((a.lo >= 0.0) & (b.lo >= 0.0)) | ((a.hi <= 0.0) & (b.hi <= 0.0)),
+                  0.0, -np.inf)
+    hi = np.where(((a.lo >= 0.0) & (b.hi <= 0.0)) | ((a.hi <= 0.0) & (b.lo >= 0.0)),
+                  0.0, np.inf)
+    return Interval(np.where(zero, 0.0, np.where(apart, quotient.lo, lo)),
+                    np.where(zero, 0.0, np.where(apart, quotient.hi, hi)))
+
+
+def _blender_power(x: Array, y: Array) -> Array:
+    """Cycles' safe_powf for x ≥ 0 (0 to a negative power: inf)."""
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        return np.where(y == 0.0, 1.0, np.power(x, y))
 
 
 def _power_of_nonnegative(base: Interval, b: Interval) -> Interval:
     """For a base ≥ 0, a^b is monotonic in each argument: the corners bound it (and 1 at a
     base of 1)."""
-    corners = [blender_power(x, y) for x in (base.lo, base.hi) for y in (b.lo, b.hi)]
-    return Interval.of(*corners, *([1.0] if base.contains(1.0) else []))
+    corners = [_blender_power(x, y) for x in (base.lo, base.hi) for y in (b.lo, b.hi)]
+    one = np.where(base.contains(1.0), 1.0, corners[0])
+    return Interval.of(*corners, one)
 
 
 def _power(a: Interval, b: Interval) -> Interval:
     """a^b; a negative base gives ±|a|^b (an integer exponent) or 0."""
-    result = _power_of_nonnegative(Interval(max(a.lo, 0.0), max(a.hi, 0.0)), b)
-    if a.lo < 0.0:
-        size = Interval(0.0 if a.contains(0.0) else abs(a.hi), a.magnitude)
-        largest = _power_of_nonnegative(size, b).hi
-        result = Interval(min(result.lo, -largest, 0.0), max(result.hi, largest))
-    return result
+    result = _power_of_nonnegative(Interval(np.maximum(a.lo, 0.0), np.maximum(a.hi, 0.0)), b)
+    size = Interval(np.where(a.contains(0.0), 0.0, np.abs(a.hi)), a.magnitude)
+    largest = _power_of_nonnegative(size, b).hi
+    negative = a.lo < 0.0
+    return Interval(np.where(negative, np.minimum(np.minimum(result.lo, -largest), 0.0),
+                             result.lo),
+                    np.where(negative, np.maximum(result.hi, largest), result.hi))
 
 
 def _compare(greater: Interval, smaller: Interval) -> Interval:
     """1 where greater > smaller, else 0."""
-    if greater.lo > smaller.hi + COMPARISON_MARGIN:
-        return Interval(1.0, 1.0)
-    if greater.hi < smaller.lo - COMPARISON_MARGIN:
-        return Interval(0.0, 0.0)
-    return Interval(0.0, 1.0)
+    yes = greater.lo > smaller.hi + COMPARISON_MARGIN
+    no = greater.hi < smaller.lo - COMPARISON_MARGIN
+    return Interval(np.where(yes, 1.0, 0.0), np.where(no, 0.0, 1.0))
 
 
 def _cosine(a: Interval) -> Interval:
-    if a.hi - a.lo >= 2 * math.pi:
-        return Interval(-1.0, 1.0)
-    values = [math.cos(a.lo), math.cos(a.hi)]
-    k = math.ceil(a.lo / math.pi)
-    while k * math.pi <= a.hi:  # the extremes cos(kπ) = ±1 inside
-        values.append(1.0 if k % 2 == 0 else -1.0)
-        k += 1
-    return Interval.of(*values)
+    """cos at the ends, and ±1 at the multiples of π between them."""
+    lo, hi = np.broadcast_arrays(a.lo, a.hi)
+    low, high = np.cos(lo), np.cos(hi)
+    first = np.ceil(lo / math.pi)  # the first multiple of π at or above lo
+    has_one = (first * math.pi <= hi) & (first % 2 == 0) | ((first + 1) * math.pi <= hi)
+    has_minus_one = (first * math.pi <= hi) & (first % 2 == 1) | ((first + 1) * math.pi <= hi)
+    return Interval(np.where(has_minus_one, -1.0, np.minimum(low, high)),
+                    np.where(has_one, 1.0, np.maximum(low, high)))
 
 
 FLOAT_RULES: dict[str, Callable[..., Interval]] = {
@@ -201,8 +233,8 @@ FLOAT_RULES: dict[str, Callable[..., Interval]] = {
     "MULTIPLY": lambda a, b: a * b,
     "DIVIDE": _divide,
     "POWER": _power,
-    "MAXIMUM": lambda a, b: Interval(max(a.lo, b.lo), max(a.hi, b.hi)),
-    "MINIMUM": lambda a, b: Interval(min(a.lo, b.lo), min(a.hi, b.hi)),
+    "MAXIMUM": lambda a, b: Interval(np.maximum(a.lo, b.lo), np.maximum(a.hi, b.hi)),
+    "MINIMUM": lambda a, b: Interval(np.minimum(a.lo, b.lo), np.minimum(a.hi, b.hi)),
     "GREATER_THAN": lambda a, b: _compare(a, b),
     "LESS_THAN": lambda a, b: _compare(b, a),
     "MULTIPLY_ADD": lambda a, b, c: a * b + c,
@@ -218,46 +250,41 @@ def _per_component(rule: Callable[..., Interval]) -> Callable[..., Region]:
 
 def _sum(a: Region, b: Region, sign: float) -> Region:
     """a ± b: the box's rule per component, and the triangle inequality for the length."""
-    lengths = Interval(max(a.norm.lo - b.norm.hi, b.norm.lo - a.norm.hi, 0.0),
-                       a.norm.hi + b.norm.hi)
-    return Region.of_box([FLOAT_RULES["ADD" if sign > 0 else "SUBTRACT"](p, q)
+    lengths = Interval(np.maximum(np.maximum(a.norm.lo - b.norm.hi, b.norm.lo - a.norm.hi),
+                                  0.0), a.norm.hi + b.norm.hi)
+    return Region.of_box([p + q if sign > 0 else p - q
                           for p, q in zip(a.box, b.box, strict=True)], lengths)
 
 
 def _scale(v: Region, s: Interval) -> Region:
     """v·s: a factor of one sign keeps (or reverses) the direction and scales the length."""
-    axis, angle = v.axis, ANY_ANGLE
-    if s.lo > 0.0:
-        angle = v.angle
-    elif s.hi < 0.0:
-        axis, angle = (-v.axis[0], -v.axis[1], -v.axis[2]), v.angle
-    size = Interval(0.0 if s.contains(0.0) else min(abs(s.lo), abs(s.hi)), s.magnitude)
+    positive, negative = s.lo > 0.0, s.hi < 0.0
+    flip = np.where(negative, -1.0, 1.0)
+    axis = (v.axis[0] * flip, v.axis[1] * flip, v.axis[2] * flip)
+    angle = np.where(positive | negative, v.angle, ANY_ANGLE)
+    size = Interval(np.where(s.contains(0.0), 0.0, np.minimum(np.abs(s.lo), np.abs(s.hi))),
+                    s.magnitude)
     return Region.of_box([c * s for c in v.box], v.norm * size, axis, angle)
 
 
 def _normalize(v: Region) -> Region:
-    norm = Interval(1.0, 1.0) if v.norm.lo > 0.0 else Interval(0.0, 1.0)
-    if v.angle >= ANY_ANGLE:
-        return Region.of_box([Interval(-1.0, 1.0)] * 3, norm)
+    nonzero = v.norm.lo > 0.0
+    norm = Interval(np.where(nonzero, 1.0, 0.0), np.ones_like(v.norm.hi))
     # each component of a unit vector within `angle` of `axis`: cos of its angle to e_i
     box = []
     for i in range(3):
-        e = [0.0, 0.0, 0.0]
-        e[i] = 1.0
-        phi = _angle_between(v.axis, e)
+        phi = np.arccos(np.clip(v.axis[i], -1.0, 1.0))
         c = _cosines(phi - v.angle, phi + v.angle)
-        box.append(Interval(min(c.lo, 0.0), max(c.hi, 0.0)) if norm.lo == 0.0 else c)
+        box.append(Interval(np.where(nonzero, c.lo, np.minimum(c.lo, 0.0)),
+                            np.where(nonzero, c.hi, np.maximum(c.hi, 0.0))))
     return Region.of_box(box, norm, v.axis, v.angle)
 
 
 def _dot(a: Region, b: Region) -> Interval:
-    by_box = Interval(0.0, 0.0)
-    for p, q in zip(a.box, b.box, strict=True):
-        by_box = by_box + p * q
-    lengths = a.norm * b.norm
+    by_box = a.box[0] * b.box[0] + a.box[1] * b.box[1] + a.box[2] * b.box[2]
     phi = _angle_between(a.axis, b.axis)
     cosines = _cosines(phi - a.angle - b.angle, phi + a.angle + b.angle)
-    return by_box.meet(cosines * lengths)
+    return by_box.meet(cosines * (a.norm * b.norm))
 
 
 def _self_dot(a: Region) -> Interval:
@@ -274,8 +301,8 @@ VECTOR_RULES: dict[str, Callable[..., Value]] = {
     "LENGTH": lambda a: a.norm,
     "MAXIMUM": _per_component(FLOAT_RULES["MAXIMUM"]),
     "MINIMUM": _per_component(FLOAT_RULES["MINIMUM"]),
-    CLAMP01: _per_component(lambda c: Interval(min(max(c.lo, 0.0), 1.0),
-                                               min(max(c.hi, 0.0), 1.0))),
+    CLAMP01: _per_component(lambda c: Interval(np.clip(c.lo, 0.0, 1.0),
+                                               np.clip(c.hi, 0.0, 1.0))),
 }
 
 
@@ -292,7 +319,7 @@ def _evaluate(order: list[Expr], outputs: list[Expr], env: Mapping[str, Value],
 
     def value_of(e: Expr) -> Value:
         if e.value is not None:  # a constant
-            return point(e.value)
+            return exact(e.value, e.kind)
         if e.name is not None:  # an input
             try:
                 return env[e.name]
@@ -332,35 +359,57 @@ def _light_term(light: model.LightFeatures, material: model.MaterialFeatures,
     return term, cosine, topological([term])
 
 
-def light_term_bound(light: model.LightFeatures, material: model.MaterialFeatures,
-                     scene: model.SceneFeatures, light_values: Mapping[str, ArrayLike],
-                     material_values: Mapping[str, ArrayLike], positions: Region) -> float:
-    """The largest value :func:`model.light_term` of one light can add to any channel of
-    any point in ``positions``, for every normal and view direction (0: the term is 0
-    there, e.g. a spot cone that misses them all)."""
-    return _light_term_bound(light, material, scene, _values_key(light_values),
-                             _values_key(material_values), positions)
+Values = Mapping[str, ArrayLike]
 
 
-def _values_key(values: Mapping[str, ArrayLike]) -> tuple[tuple[str, tuple[float, ...]], ...]:
-    return tuple(sorted((k, tuple(np.asarray(v, dtype=np.float64).ravel().tolist()))
-                        for k, v in values.items()))
+def light_term_bounds(light: model.LightFeatures, material: model.MaterialFeatures,
+                      scene: model.SceneFeatures, lights: Sequence[Values],
+                      material_values: Values, low: Sequence[float],
+                      high: Sequence[float]) -> list[float]:
+    """For each light of these features (its values by :data:`model.LIGHT_FIELDS` name),
+    the largest value :func:`model.light_term` can add to any channel of any point between
+    ``low`` and ``high``, for every normal and view direction (0: the term is 0 there, e.g.
+    a spot cone that misses them all)."""
+    if not lights:
+        return []
+    return list(_light_term_bounds(light, material, scene, _key(lights, model.LIGHT_FIELDS),
+                                   _key([material_values], model.MATERIAL_FIELDS),
+                                   tuple(map(float, low)), tuple(map(float, high))))
+
+
+Key = tuple[tuple[str, Kind, tuple[float, ...]], ...]
+
+
+def _key(stack: Sequence[Values], kinds: Mapping[str, Kind]) -> Key:
+    """The values of each field, stacked (one row per light), as a cache key."""
+    return tuple((name, kinds[name],
+                  tuple(np.stack([_array(v[name]) for v in stack]).ravel().tolist()))
+                 for name in sorted(stack[0]))
+
+
+def _unkey(key: Key, prefix: str) -> dict[str, Value]:
+    env = {}
+    for name, kind, flat in key:
+        array = _array(flat)
+        env[f"{prefix}_{name}"] = exact(array.reshape(-1, 3) if kind == VECTOR else array,
+                                        kind)
+    return env
 
 
 # Every rebuild check of the live look culls again with the same lights and materials.
-@functools.lru_cache(maxsize=1 << 16)
-def _light_term_bound(light: model.LightFeatures, material: model.MaterialFeatures,
-                      scene: model.SceneFeatures,
-                      light_values: tuple[tuple[str, tuple[float, ...]], ...],
-                      material_values: tuple[tuple[str, tuple[float, ...]], ...],
-                      positions: Region) -> float:
+@functools.lru_cache(maxsize=1 << 14)
+def _light_term_bounds(light: model.LightFeatures, material: model.MaterialFeatures,
+                       scene: model.SceneFeatures, lights: Key, material_values: Key,
+                       low: tuple[float, ...], high: tuple[float, ...]) -> tuple[float, ...]:
     term, cosine, order = _light_term(light, material, scene)
-    env: dict[str, Value] = {"position": positions, "normal": unit_vectors(),
+    env: dict[str, Value] = {"position": box(low, high), "normal": unit_vectors(),
                              "view": unit_vectors()}
-    env |= {f"L0_{k}": point(v[0] if len(v) == 1 else v) for k, v in light_values}
-    env |= {f"m_{k}": point(v[0] if len(v) == 1 else v) for k, v in material_values}
+    env |= _unkey(lights, "L0") | _unkey(material_values, "m")
     # The specular cosine is a cosine of unit vectors (Phong's r = 2(n·l)n − l has |r| = 1),
     # which the length rules cannot see in r's formula.
-    (value,) = _evaluate(order, [term], env, {cosine: Interval(0.0, 1.0)})
+    (value,) = _evaluate(order, [term], env, {cosine: Interval(_array(0.0), _array(1.0))})
     assert isinstance(value, Region)
-    return max(c.magnitude for c in value.box)
+    largest = np.maximum(np.maximum(value.box[0].magnitude, value.box[1].magnitude),
+                         value.box[2].magnitude)
+    count = len(lights[0][2]) // (3 if lights[0][1] == VECTOR else 1) if lights else 1
+    return tuple(np.broadcast_to(largest, (count,)).tolist())
