@@ -23,9 +23,12 @@ def material_sockets(needed: set[str]) -> list[SocketSpec]:
 
 def drive_material_sockets(node: bpy.types.Node, material: bpy.types.Material | None) -> None:
     """Drive each material input of a model group node from the material's GL value (no
-    material: GL's default material, as plain values)."""
+    material: GL's default material, as plain values); other inputs (the vertex model's
+    Transform) are the caller's."""
     for socket in node.inputs:
-        parameter = PARAMETERS[socket.name]
+        parameter = PARAMETERS.get(socket.name)
+        if parameter is None:
+            continue
         if material is None:
             set_socket_value(socket, parameter.default)
         elif parameter.is_color:
