@@ -74,7 +74,8 @@ class LightFacts:
 
 def light_facts(source: LightSource) -> LightFacts:
     return LightFacts(scene_values.light(source),
-                      _animated(source.object) or _animated(source.object.data))
+                      any(map(_animated, (source.object, source.object.data,
+                                          *(empty for empty, _ in source.instancers)))))
 
 
 @dataclass(frozen=True)

@@ -254,7 +254,7 @@ def inspect(context: bpy.types.Context, obj: bpy.types.Object | None,
             kept.append(light)
         distance = parts.get("distance")
         lights.append(LightInspection(
-            name=source.object.name, type=source.features.type,
+            name=source.name, type=source.features.type,
             distance=None if distance is None else float(distance[0]),
             att=float(parts["attenuation"][0]), spot=float(parts["spot"][0]),
             n_dot_l=float(parts["n_dot_l"][0]), cosine=float(parts["cosine"][0]),

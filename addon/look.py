@@ -37,6 +37,7 @@ from . import (
     culling,
     eevee_normals,
     instancers,
+    legacy_looks,
     material_tree,
     passes,
     scene_reader,
@@ -222,7 +223,8 @@ def unreadable_values(scene: bpy.types.Scene, reading: scene_reader.SceneReading
 def _lights_of_other_applied_scenes(scene: bpy.types.Scene) -> set[int]:
     return {obj.data.as_pointer() for other in bpy.data.scenes
             if other != scene and other.gl_lighting.is_applied
-            for obj in scene_reader.gl_light_objects(other)}
+            for obj in [*scene_reader.gl_light_objects(other),
+                        *(i.light for i in scene_reader.instanced_lights(other))]}
 
 
 def _remove_created_values(scene: bpy.types.Scene) -> None:
@@ -383,6 +385,7 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
 def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None) -> LookOutcome:
     """Give the objects (default: every object of the scene) the GL look; objects that have
     it already keep it (Apply to Selected adds to them)."""
+    legacy_looks.take_up(scene)
     report = LookOutcome()
     candidates = scene_reader.scene_objects(scene) if objects is None else objects
     materials, lit = _collect(scene, candidates, report)
@@ -468,6 +471,7 @@ def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> LookOutcome:
     """Restore every material of the scene as it was before the GL look, and whatever the
     look was given that left the scene since (still applied, shown by no other applied
     scene); remove what bakes made (``keep_baked``: leave it as user data)."""
+    legacy_looks.take_up(scene)
     report = LookOutcome()
     materials, objects = applied_objects(scene)
     stray_materials, stray_objects = _left_behind(scene)

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import bpy
 import numpy as np
+from mathutils import Matrix
 from numpy.typing import ArrayLike
 
 from ..node_groups.equation.model import MaterialFeatures
@@ -27,9 +28,9 @@ from . import material_tree, scene_reader, storage
 _LIGHT = by_name(LIGHT_PARAMETERS)
 
 
-def _unit_z_axis(obj: bpy.types.Object) -> np.ndarray:
-    """The object's world +Z axis, normalized as the driver does (zero stays zero)."""
-    axis = np.array(obj.matrix_world.col[2][:3], dtype=np.float64)
+def _unit_z_axis(matrix: Matrix) -> np.ndarray:
+    """A world matrix's +Z axis, normalized as the driver does (zero stays zero)."""
+    axis = np.array(matrix.col[2][:3], dtype=np.float64)
     return axis / max(float(np.sqrt(axis @ axis)), 1e-30)
 
 
@@ -42,13 +43,13 @@ _PHYSICAL: dict[str, ArrayLike] = {
 
 def light_values(source: LightSource, names: Iterable[str]) -> dict[str, ArrayLike]:
     """The light's fields ``names`` (of :data:`model.LIGHT_FIELDS`)."""
-    obj, data = source.object, source.object.data
+    data, matrix = source.object.data, source.matrix_world
     values: dict[str, ArrayLike] = {}
     for name in names:
         if name == "position":
-            values[name] = np.array(obj.matrix_world.translation, dtype=np.float64)
+            values[name] = np.array(matrix.translation, dtype=np.float64)
         elif name == "axis":
-            values[name] = _unit_z_axis(obj)
+            values[name] = _unit_z_axis(matrix)
         elif name == "cos_cutoff":
             values[name] = math.cos(data.spot_size * 0.5) if data.type == "SPOT" else -1.0
         elif source.mode == "PHYSICAL" and name in _PHYSICAL:
@@ -78,7 +79,7 @@ def view(scene: bpy.types.Scene) -> View:
     """The scene camera's view, as a render sees it (the camera must exist)."""
     camera = scene.camera
     return View(np.array(camera.matrix_world.translation, dtype=np.float64),
-                _unit_z_axis(camera))
+                _unit_z_axis(camera.matrix_world))
 
 
 def global_ambient(scene: bpy.types.Scene) -> np.ndarray:

@@ -31,7 +31,7 @@ def signature(scene: bpy.types.Scene) -> object:
     shadings = shading.shadings
     planned = look.tree_contents(scene, reading, materials, objects, shadings)
     return (reading.features,
-            tuple((s.object.name, s.mode, s.visibility) for s in reading.sources),
+            tuple((s.name, s.mode, s.visibility) for s in reading.sources),
             tuple(sorted(shadings.items())), shading.placement.key(),
             scene.gl_lighting.term_passes,
             tuple(sorted(planned.items())),

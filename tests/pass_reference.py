@@ -45,12 +45,12 @@ def _stored(mesh, domain: str, name: str) -> np.ndarray:
 
 
 def stored_and_reference(gls: GLScene, obj: bpy.types.Object, material: str, shading: str,
-                         matrix=None, attribute: str = "gl_lighting_color"
-                         ) -> tuple[np.ndarray, np.ndarray]:
+                         matrix=None, attribute: str = "gl_lighting_color",
+                         lights: list[dict] | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(stored colour ``attribute``, reference) of ``obj``'s evaluated mesh lit as a front
     face at the world ``matrix`` (default: the object's own): at every face corner with its
     corner normal (GOURAUD), or at every face centre, the mean of its corners, with the
-    face normal (FLAT)."""
+    face normal (FLAT); ``lights`` replace the recorded ones."""
     mesh = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh()
     vertices = np.array([v.co for v in mesh.vertices])
     if shading == "GOURAUD":
@@ -62,7 +62,8 @@ def stored_and_reference(gls: GLScene, obj: bpy.types.Object, material: str, sha
     m = np.array(obj.matrix_world if matrix is None else matrix)
     points = points @ m[:3, :3].T + m[:3, 3]
     normals = normals @ np.linalg.inv(m[:3, :3])  # inverse transpose, row vectors
-    lights, materials, scene = gls.reference_dicts()
+    recorded, materials, scene = gls.reference_dicts()
+    lights = recorded if lights is None else lights
     camera = gls.scene.camera.matrix_world
     expected = ref.shade(points, normals, np.zeros(len(points), dtype=bool),
                          eye=np.array(camera.translation), view_axis=np.array(camera.col[2][:3]),

@@ -153,38 +153,36 @@ def test_keyed_hide_render_follows_the_frame(gl, hidden_first):
         lambert.assert_same_image(exact_render.render_animation_frame(scene, frame), expected)
 
 
-def test_negative_power_is_left_out_with_a_warning(gl, capfd):
-    """Cycles subtracts a light of negative power; GL lights only add: the look leaves it
-    out (the picture Cycles gives without it) and says so."""
+def test_negative_power_subtracts_as_in_cycles(gl, capfd):
+    """Cycles takes a light of negative power away; GL does not clamp light colours, so the
+    look's negative colour subtracts the same, with no warning. Alone: one Cycles sample
+    picks among lights by the size of their light, so beside a positive light its
+    negative one is exact only on average."""
     scene, probe = _scene()
-    probe.data.energy = 0.0
-    without = exact_render.render(scene)
+    bpy.data.objects.remove(bpy.data.objects["Key"])
     probe.data.energy = -300.0
     capfd.readouterr()
-    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
-    assert "'Probe' has negative power" in capfd.readouterr().out
-    lambert.assert_same_image(exact_render.render(scene), without)
-    scene.gl_lighting.shading = "GOURAUD"
-    lambert.assert_same_image(exact_render.render(scene), without)
+    _judge(scene, probe, True)
+    assert "negative power" not in capfd.readouterr().out
 
 
-def test_what_the_look_cannot_follow_is_named_once(gl, capfd):
-    """Light linking, and a light seen only through a collection instance: a warning per
-    light, once."""
+def test_light_linking_is_named_once(gl, capfd):
+    """Light linking, which the look cannot follow: a warning per light, once, however many
+    times the light is instanced."""
     scene, probe = _scene()
-    if hasattr(probe, "light_linking"):
-        probe.light_linking.receiver_collection = _collection("Receivers")
+    if not hasattr(probe, "light_linking"):
+        pytest.skip("this Blender has no light linking")
+    probe.light_linking.receiver_collection = _collection("Receivers")
     lamps = bpy.data.collections.new("Lamps")
-    lambert.light("POINT", "Instanced", collection=lamps)
-    instancer = bpy.data.objects.new("Lamp Instance", None)
-    instancer.instance_type, instancer.instance_collection = "COLLECTION", lamps
-    scene.collection.objects.link(instancer)
+    lamps.objects.link(probe)
+    for name in ("Lamp Instance", "Another Instance"):
+        instancer = bpy.data.objects.new(name, None)
+        instancer.instance_type, instancer.instance_collection = "COLLECTION", lamps
+        scene.collection.objects.link(instancer)
     capfd.readouterr()
     assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
     out = capfd.readouterr().out
-    assert out.count("'Instanced' lights only through a collection instance") == 1, out
-    if hasattr(probe, "light_linking"):
-        assert out.count("'Probe' uses light linking") == 1, out
+    assert out.count("'Probe' uses light linking") == 1, out
 
 
 def test_fuzz_visibility_combinations(gl):
