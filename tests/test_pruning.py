@@ -99,8 +99,14 @@ def test_attenuation_nodes_only_for_non_unit_attenuation(gl):
     ops = _operations(material)
     assert "DIVIDE" in ops and "LENGTH" in ops
     light.data.gl_lighting.quadratic_attenuation = 0.25
-    assert _operations(material).count("DOT_PRODUCT") == ops.count("DOT_PRODUCT") + 1  # d²
+    both = _operations(material)
+    # k_c + d (k_l + k_q d): one multiply-add more, on d, and no d²
+    assert both.count("MULTIPLY_ADD") == ops.count("MULTIPLY_ADD") + 1
+    assert both.count("DOT_PRODUCT") == ops.count("DOT_PRODUCT")
     light.data.gl_lighting.linear_attenuation = 0.0
+    quadratic = _operations(material)
+    assert "LENGTH" not in quadratic  # k_c + k_q d² needs d² = VP·VP, not d
+    assert quadratic.count("DOT_PRODUCT") == ops.count("DOT_PRODUCT") + 1
     light.data.gl_lighting.quadratic_attenuation = 0.0
     assert "DIVIDE" not in _operations(material)
 

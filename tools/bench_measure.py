@@ -161,6 +161,10 @@ def phases(events: list[tuple[float, str]], start: float, end: float) -> tuple[J
 def render_once(scene, path: Path) -> Json:
     bpy = bpy_module()
     scene.render.filepath = str(path)
+    # Setting the path is an edit of the scene: evaluate it before the clock starts, or the
+    # render operator's own depsgraph update would run the add-on's edit handler (the live
+    # sync's check) inside the timing, a cost of editing that no F12 render pays.
+    bpy.context.view_layer.update()
     with Stages() as stages:
         start = time.perf_counter()
         result = bpy.ops.render.render(write_still=True, scene=scene.name)

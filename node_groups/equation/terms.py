@@ -92,13 +92,18 @@ def specular(cosine: Expr, n_dot_l: Expr, s_m: Operand, s_l: Operand,
 def attenuation(d: Expr | None, d2: Expr | None, k_c: Operand, k_l: Operand,
                 k_q: Operand) -> Expr:
     """att_i = 1 / (k_c + k_l d + k_q d²) for a local light (§2.12.1); directional lights
-    take 1 and never call this. A zero coefficient drops its term (and the distance it
-    needs) at construction. A zero denominator gives 0 (Blender's safe DIVIDE)."""
-    denominator = const(k_c)
+    take 1 and never call this. ``d`` is given when k_l enters, ``d2`` when k_q does; a zero
+    coefficient drops its term (and the distance it needs) at construction. With k_l the
+    denominator is taken in Horner form, k_c + d (k_l + k_q d): two multiply-adds on d and no
+    d², which is read only when k_q enters alone. A zero denominator gives 0 (Blender's safe
+    DIVIDE)."""
     if d is not None:
-        denominator = denominator + k_l * d
-    if d2 is not None:
-        denominator = denominator + k_q * d2
+        slope = k_l if d2 is None else mul_add(k_q, d, k_l)
+        denominator = mul_add(slope, d, k_c)
+    elif d2 is not None:
+        denominator = mul_add(k_q, d2, k_c)
+    else:
+        denominator = const(k_c)
     # Capped at ATTENUATION_MAX: next to a light with k_c = 0 the quotient overflows float32
     # (and 0·inf is NaN); with colours ≤ 1e9 every product stays finite below the cap.
     return labelled(min_(1.0 / labelled(denominator, "k_c+k_l·d+k_q·d²"), ATTENUATION_MAX),
