@@ -26,12 +26,15 @@ from ..node_groups.geometry_model import (
     build_object_group,
     build_vertex_model,
 )
+from ..node_groups.instance_transform import chain_identity
 from ..node_groups.shader_model import CHUNK_PREFIX, MODEL_PREFIX, TERM_PREFIX, build_model_group
 from ..node_groups.sources import LIGHT_PREFIX, SCENE_PREFIX
 from . import (
     baked_data,
     culling,
     eevee_normals,
+    instancers,
+    legacy_looks,
     material_tree,
     passes,
     scene_reader,
@@ -136,8 +139,8 @@ def _check_owner(scene: bpy.types.Scene, material: bpy.types.Material) -> None:
 
 def instanced_objects(scene: bpy.types.Scene) -> set[int]:
     """Objects (as pointers) the scene draws as instances: of collections, of Geometry Nodes
-    or particles. A modifier runs once on the source, before it is instanced, so what it
-    computes is where the source is, not where each instance is."""
+    or particles. They are drawn elsewhere than where they are, so culling, which bounds
+    the objects where they are, leaves their materials alone."""
     collections = [o.instance_collection for o in scene_reader.scene_objects(scene)
                    if o.instance_type == "COLLECTION" and o.instance_collection is not None]
     found = {obj.as_pointer() for c in collections for obj in c.all_objects}
@@ -150,27 +153,41 @@ def instanced_objects(scene: bpy.types.Scene) -> set[int]:
     return found
 
 
-def object_shadings(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object]
-                    ) -> tuple[dict[str, str], list[str]]:
+@dataclass
+class ShadingPlan:
+    shadings: dict[str, str]  # object → FLAT, GOURAUD or PHONG
+    reasons: list[str]  # where FLAT/GOURAUD cannot be had, why it is lit per pixel instead
+    placement: instancers.Placement  # the collection instances that draw the per-vertex ones
+
+
+def shading_plan(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object]) -> ShadingPlan:
     """Each object's shading (its own, or the scene's), and where FLAT/GOURAUD cannot be
     had, why it is lit per pixel instead."""
-    instanced = instanced_objects(scene)
+    objects = list(objects)
     shadings, reasons = {}, []
     for obj in objects:
         shading = obj.gl_lighting.shading
         if shading == "SCENE":
             shading = scene.gl_lighting.shading
-        if shading != "PHONG":
-            if obj.type not in PER_VERTEX_TYPES:
-                reasons.append(f"'{obj.name}' (a {obj.type.lower()} takes no Geometry Nodes "
-                               "modifier)")
-                shading = "PHONG"
-            elif obj.as_pointer() in instanced:
-                reasons.append(f"'{obj.name}' (drawn as instances, which a modifier cannot "
-                               "light where each instance is)")
-                shading = "PHONG"
+        if shading != "PHONG" and obj.type not in PER_VERTEX_TYPES:
+            reasons.append(f"'{obj.name}' (a {obj.type.lower()} takes no Geometry Nodes "
+                           "modifier)")
+            shading = "PHONG"
         shadings[obj.name_full] = shading
-    return shadings, reasons
+    placement = instancers.place(scene, [o for o in objects
+                                         if shadings[o.name_full] != "PHONG"])
+    for obj in objects:
+        reason = placement.unplaced.get(obj.as_pointer())
+        if reason is not None:
+            reasons.append(f"'{obj.name}' ({reason})")
+            shadings[obj.name_full] = "PHONG"
+    return ShadingPlan(shadings, reasons, placement)
+
+
+def object_shadings(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object]
+                    ) -> tuple[dict[str, str], list[str]]:
+    decided = shading_plan(scene, objects)
+    return decided.shadings, decided.reasons
 
 
 CREATED = "gl_lighting_created"  # custom property: the GL values apply created on this ID
@@ -202,7 +219,8 @@ def unreadable_values(scene: bpy.types.Scene, reading: scene_reader.SceneReading
 def _lights_of_other_applied_scenes(scene: bpy.types.Scene) -> set[int]:
     return {obj.data.as_pointer() for other in bpy.data.scenes
             if other != scene and other.gl_lighting.is_applied
-            for obj in scene_reader.gl_light_objects(other)}
+            for obj in [*scene_reader.gl_light_objects(other),
+                        *(i.light for i in scene_reader.instanced_lights(other))]}
 
 
 def _remove_created_values(scene: bpy.types.Scene) -> None:
@@ -282,7 +300,9 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
     reading = scene_reader.read_scene(scene)
     report.warnings += reading.warnings + unreadable_values(scene, reading, materials)
     _ensure_values(scene, reading)
-    shadings, reasons = object_shadings(scene, objects)
+    decided = shading_plan(scene, objects)
+    shadings, reasons, placement = decided.shadings, decided.reasons, decided.placement
+    instancers.tag(scene, placement)
     if reasons:
         report.warnings.append("GL Lighting: lit per pixel instead of per vertex or face: "
                                + ", ".join(reasons))
@@ -297,7 +317,7 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
     users = _users(objects)
     shared = with_users_elsewhere(materials, objects)
     models: dict[object, bpy.types.NodeTree] = {}
-    attribute_group = None
+    attribute_groups: dict[tuple[bool, int], bpy.types.NodeTree] = {}
     for material in materials:
         modes = {shadings[o.name_full] for o in users.get(material.name_full, [])}
         model = None
@@ -319,9 +339,12 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
             model = models[key]
         vertex = None
         if modes - {"PHONG"}:
-            attribute_group = attribute_group or build_attribute_group(
-                reading.features.two_sided)
-            vertex = attribute_group
+            instance_slots = max((max(placement.slots(o), default=0)
+                                  for o in users.get(material.name_full, [])), default=0)
+            kind = (reading.features.two_sided, instance_slots)
+            if kind not in attribute_groups:
+                attribute_groups[kind] = build_attribute_group(*kind)
+            vertex = attribute_groups[kind]
         material_tree.apply(material, scene, model, vertex, material.name_full in shared)
     vertex_models: dict[tuple[MaterialFeatures, str], bpy.types.NodeTree] = {}
 
@@ -343,10 +366,13 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
                  if m is not None and m.name_full in features
                  else (None, vertex_model(scene_reader.default_material_features(), shading))
                  for m in (slot.material for slot in obj.material_slots)]
-        key = repr([(m.name_full if m else None, group_sockets.final_name(g))
-                    for m, g in slots])
+        instances = placement.slots(obj)
+        key = repr(([(m.name_full if m else None, group_sockets.final_name(g))
+                     for m, g in slots],
+                    [(s, chain_identity(chain)) for s, chain in sorted(instances.items())]))
         if key not in cache:
-            cache[key] = build_object_group(slots, shading, reading.features.two_sided)
+            cache[key] = build_object_group(slots, shading, reading.features.two_sided,
+                                            instances)
         vertex_shading.ensure_modifier(obj, cache[key])
     report.materials += [m.name for m in materials]
 
@@ -354,6 +380,7 @@ def _build_pass(scene: bpy.types.Scene, materials: list[bpy.types.Material],
 def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None) -> Report:
     """Give the objects (default: every object of the scene) the GL look; objects that have
     it already keep it (Apply to Selected adds to them)."""
+    legacy_looks.take_up(scene)
     report = Report()
     candidates = scene_reader.scene_objects(scene) if objects is None else objects
     materials, lit = _collect(scene, candidates, report)
@@ -438,6 +465,7 @@ def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> Report:
     """Restore every material of the scene as it was before the GL look, and whatever the
     look was given that left the scene since (still applied, shown by no other applied
     scene); remove what bakes made (``keep_baked``: leave it as user data)."""
+    legacy_looks.take_up(scene)
     report = Report()
     materials, objects = applied_objects(scene)
     stray_materials, stray_objects = _left_behind(scene)
@@ -448,6 +476,7 @@ def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> Report:
     for obj in objects:
         vertex_shading.remove_modifier(obj)
         obj.pop(OBJECT_FLAG, None)
+    _untag_instancers(scene)
     for material in materials:
         try:
             material_tree.revert(material)
@@ -461,6 +490,14 @@ def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> Report:
     _remove_created_values(scene)
     eevee_normals.restore(scene)
     return report
+
+
+def _untag_instancers(scene: bpy.types.Scene) -> None:
+    """The slot tags of every Empty no other applied scene shows."""
+    kept = {o.as_pointer() for other in bpy.data.scenes
+            if other != scene and other.gl_lighting.is_applied for o in other.objects}
+    instancers.untag(o for o in bpy.data.objects if instancers.TAG in o
+                     and o.library is None and o.as_pointer() not in kept)
 
 
 GL_GROUP_PREFIXES = (MODEL_PREFIX, CHUNK_PREFIX, TERM_PREFIX, LIGHT_PREFIX, SCENE_PREFIX,
