@@ -17,6 +17,7 @@ import bpy
 import numpy as np
 
 from . import bake_compute, bake_nodes, baked_data, look, material_tree, stepped
+from .reporting import Outcome
 
 TARGETS = ("COLOR_ATTRIBUTE", "IMAGE")
 COLOR_SPACES = ("AS_IS", "DISPLAY")
@@ -33,10 +34,10 @@ class BakeError(Exception):
 
 
 @dataclass
-class BakeReport:
+class BakeOutcome(Outcome):
+    """What a bake did: the objects it baked."""
+
     objects: list[str] = field(default_factory=list)
-    skipped: list[str] = field(default_factory=list)
-    warnings: list[str] = field(default_factory=list)
 
     def summary(self, target: str) -> str:
         what = "colour attributes" if target == "COLOR_ATTRIBUTE" else "images"
@@ -194,7 +195,7 @@ class Bake:
                             "camera")
         self.scene, self.target, self.name = scene, target, name
         self.color_space, self.image_size = color_space, image_size
-        self.report = BakeReport()
+        self.report = BakeOutcome()
         self.objects = _candidates(scene, objects, target, name, self.report.skipped)
         self.shadings = look.object_shadings(scene, self.objects)[0]
         self.lighting = bake_compute.Lighting.read(scene)
@@ -231,7 +232,7 @@ class Bake:
         """Nothing is written before :meth:`write`: dropping the results undoes the steps."""
         self.results.clear()
 
-    def write(self) -> BakeReport:
+    def write(self) -> BakeOutcome:
         """Store what :meth:`step` computed and show it in the materials."""
         while self.step():
             pass
@@ -269,7 +270,7 @@ class Bake:
 
 
 def bake(scene: bpy.types.Scene, *, progress: stepped.Progress | None = None, **options
-         ) -> BakeReport:
+         ) -> BakeOutcome:
     """Bake the GL look of the scene's lit objects at the current frame (options: those of
     :class:`Bake`). ``progress(done, total, next object)`` is called before each object and
     once at the end; whatever it raises stops the bake with nothing written."""

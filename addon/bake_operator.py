@@ -51,7 +51,7 @@ class GL_LIGHTING_OT_bake(stepped.SteppedOperator, bpy.types.Operator):
                     image_size=self.image_size,
                     objects=list(context.selected_objects) if self.selected_only else None)
 
-    def _finish(self, context: bpy.types.Context, report: bake.BakeReport) -> set[str]:
+    def _finish(self, context: bpy.types.Context, report: bake.BakeOutcome) -> set[str]:
         send_notes(self, report)
         self.report({"INFO"}, report.summary(self.target))
         return {"FINISHED"}

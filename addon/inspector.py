@@ -4,7 +4,7 @@
 ``location`` (the BVH of its loop triangles), interpolates the triangle's corner normals
 there as Cycles does (world-space unit corner normals, barycentric weights), and
 evaluates every factor of every GL light with the numpy evaluator, from the same expression
-graph the node trees are built from (``node_groups/model.py``, OpenGL ES 1.1 §2.12.1).
+graph the node trees are built from (``node_groups/equation/model.py``, OpenGL ES 1.1 §2.12.1).
 
 Rule for a location off the surface: it is refused when the nearest surface point is farther
 than ``FAR_FRACTION`` of the object's bounding-box diagonal, so a cursor left somewhere else
@@ -14,7 +14,7 @@ never silently explains an arbitrary point.
 from __future__ import annotations
 
 import json
-import math
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass, field, replace
 
 import bpy
@@ -23,9 +23,8 @@ from mathutils import Matrix, Vector
 from mathutils.bvhtree import BVHTree
 
 from ..node_groups.equation import numpy_shading
-from ..node_groups.equation.parameters import MATERIAL_PARAMETERS, SCENE_PARAMETERS, by_name
-from ..node_groups.sources import LightSource
-from . import culling, look, material_tree, scene_reader, storage
+from ..node_groups.equation.parameters import SCENE_PARAMETERS, by_name
+from . import culling, look, material_tree, scene_reader, scene_values, storage
 
 RESULT_KEY = "gl_lighting_inspection"  # scene custom property: the last inspection, as JSON
 FAR_FRACTION = 0.1
@@ -62,8 +61,9 @@ class LightInspection:
     def contribution(self) -> RGB:
         """att·spot·(ambient + diffuse + specular): what the light adds to the colour."""
         scale = self.att * self.spot
-        return tuple(scale * (a + d + s) for a, d, s in zip(  # type: ignore[return-value]
+        red, green, blue = (scale * (a + d + s) for a, d, s in zip(
             self.ambient, self.diffuse, self.specular, strict=True))
+        return red, green, blue
 
 
 @dataclass
@@ -97,8 +97,9 @@ def _tuples(data: dict) -> dict:
     return {k: tuple(v) if isinstance(v, list) else v for k, v in data.items()}
 
 
-def _floats(values) -> tuple[float, ...]:
-    return tuple(float(v) for v in values)
+def _floats(values: Iterable[float]) -> Vec3:
+    x, y, z = values
+    return float(x), float(y), float(z)
 
 
 @dataclass
@@ -174,38 +175,21 @@ def _nearest(depsgraph: bpy.types.Depsgraph, obj: bpy.types.Object, location: Ve
         evaluated.to_mesh_clear()
 
 
-def _light_values(source: LightSource) -> dict[str, object]:
-    """Every light field of :data:`model.LIGHT_FIELDS`, as the light's source group drives
-    it (``node_groups/sources.py``)."""
-    light, matrix = source.object.data, source.matrix_world
-    axis = Vector(matrix.col[2][:3])
-    facts = culling.light_facts(source)
-    ambient, diffuse, specular = facts.colors
-    k = facts.attenuation or (1.0, 0.0, 0.0)
-    exponent = facts.spot_exponent if light.type == "SPOT" else 0.0
-    return {
-        "position": tuple(matrix.translation),
-        "axis": tuple(axis.normalized()) if axis.length > 0.0 else (0.0, 0.0, 0.0),
-        "ambient": ambient, "diffuse": diffuse, "specular": specular,
-        "constant_attenuation": k[0], "linear_attenuation": k[1], "quadratic_attenuation": k[2],
-        "cos_cutoff": math.cos(light.spot_size / 2) if light.type == "SPOT" else -1.0,
-        "spot_exponent": exponent,
-    }
-
-
 def _culled(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
             material: bpy.types.Material) -> dict[int, float]:
     """The lights the look left out of ``material``'s tree, with their contribution bounds."""
     _, objects = look.applied_objects(scene)
     users = [o for o in objects if any(s.material == material for s in o.material_slots)]
     shadings, _ = look.object_shadings(scene, users)
-    dropped = look.plan(scene, reading, [material], users, shadings)[material.name_full][1]
-    sphere = culling.world_sphere(users) if dropped else None
-    colors = culling.material_colors(material)
-    return {i: culling.contribution_bound(reading.sources[i],
-                                          culling.light_facts(reading.sources[i]), colors,
-                                          *sphere)
-            for i in sorted(dropped)} if sphere else {}
+    dropped = look.tree_contents(scene, reading, [material], users, shadings)[material.name_full][1]
+    box = culling.world_box(users) if dropped else None
+    if box is None:
+        return {}
+    indices = sorted(dropped)
+    found = culling.contribution_bounds([culling.light_facts(reading.sources[i])
+                                         for i in indices], culling.material_facts(material),
+                                        reading.features, box)
+    return dict(zip(indices, found, strict=True))
 
 
 def unavailable(scene: bpy.types.Scene | None, obj: bpy.types.Object | None) -> str | None:
@@ -229,6 +213,7 @@ def inspect(context: bpy.types.Context, obj: bpy.types.Object | None,
     reason = unavailable(scene, obj)
     if reason is not None:
         raise InspectionError(reason)
+    assert obj is not None  # unavailable() says why otherwise
     camera = scene.camera
     hit = _nearest(context.evaluated_depsgraph_get(), obj, Vector(location))
     material = hit.material
@@ -249,21 +234,22 @@ def inspect(context: bpy.types.Context, obj: bpy.types.Object | None,
     normal = -hit.smooth_normal if settings.two_sided and backfacing else hit.smooth_normal
     view = (eye - hit.point).normalized() if settings.local_viewer else view_axis
 
-    material_values = {p.name: storage.get_value(material, p) for p in MATERIAL_PARAMETERS}
+    material_values = scene_values.material_values(material)
     global_ambient = storage.get_value(scene, _SCENE["global_ambient"])
     full = scene_reader.FULL_MATERIAL
     features = replace(reading.features, global_ambient=True, clamp=False)
     culled = _culled(scene, reading, material)
     position = np.array([hit.point], dtype=np.float32)
     normals = np.array([normal], dtype=np.float32)
-    shading = dict(eye=tuple(eye), view_axis=tuple(view_axis))
 
     lights, kept = [], []
     for i, source in enumerate(reading.sources):
-        light = numpy_shading.Light(scene_reader.full_light_features(source.features.type),
-                                    _light_values(source))
+        full_light = scene_reader.full_light_features(source.features.type)
+        light = numpy_shading.Light(full_light,
+                                    scene_values.light_values(source, full_light.fields()))
         parts = numpy_shading.light_parts(position, normals, light, full, material_values,
-                                          features, **shading)
+                                          features, eye=tuple(eye),
+                                          view_axis=tuple(view_axis))
         if i not in culled:
             kept.append(light)
         distance = parts.get("distance")
@@ -277,7 +263,8 @@ def inspect(context: bpy.types.Context, obj: bpy.types.Object | None,
             culled=i in culled, bound=culled.get(i)))
 
     total = numpy_shading.shade(position, normals, kept, full, material_values, features,
-                                global_ambient=global_ambient, **shading)[0]
+                                global_ambient=global_ambient, eye=tuple(eye),
+                                view_axis=tuple(view_axis))[0]
     color = np.clip(total, 0.0, 1.0) if settings.clamp else total
     a_m = np.asarray(material_values["ambient"], dtype=np.float32)
     return Inspection(

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
+from typing import cast
 
 import bpy
 
@@ -17,11 +18,13 @@ from ..node_groups.equation.parameters import (
     LIGHT_PARAMETERS,
     MATERIAL_PARAMETERS,
     SCENE_PARAMETERS,
+    Parameter,
 )
 from ..node_groups.geometry_model import (
     ATTRIBUTE_PREFIX,
     OBJECT_PREFIX,
     VERTEX_PREFIX,
+    Shading,
     build_attribute_group,
     build_object_group,
     build_vertex_model,
@@ -42,6 +45,7 @@ from . import (
     storage,
     vertex_shading,
 )
+from .reporting import Outcome
 
 
 class LookError(Exception):
@@ -54,11 +58,11 @@ TERM_PASS_LIGHTS = 32
 
 
 @dataclass
-class Report:
+class LookOutcome(Outcome):
+    """What apply, update or revert did: the materials and the number of objects."""
+
     materials: list[str] = field(default_factory=list)
     objects: int = 0
-    skipped: list[str] = field(default_factory=list)
-    warnings: list[str] = field(default_factory=list)
 
     def summary(self, verb: str) -> str:
         text = f"GL Lighting: {verb} {len(self.materials)} material(s) on {self.objects} object(s)"
@@ -80,7 +84,7 @@ _TYPE_NAMES = {"GPENCIL": "grease pencil", "GREASEPENCIL": "grease pencil",
                "POINTCLOUD": "point cloud", "CURVES": "hair curves"}
 
 
-def _collect(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object], report: Report
+def _collect(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object], report: LookOutcome
              ) -> tuple[list[bpy.types.Material], list[bpy.types.Object]]:
     """The editable materials of the given objects, and the objects that get the GL look;
     everything else is reported (object types that cannot take the look in one line)."""
@@ -201,7 +205,7 @@ def _ensure_values(scene: bpy.types.Scene, reading: scene_reader.SceneReading) -
     """The custom properties the drivers read must exist before a driver reads them. Which
     ones this creates is recorded on the data-block itself (so a rename keeps the record),
     for revert to take them away again."""
-    owners = [(scene, SCENE_PARAMETERS)]
+    owners: list[tuple[bpy.types.ID, tuple[Parameter, ...]]] = [(scene, SCENE_PARAMETERS)]
     owners += [(source.object.data, LIGHT_PARAMETERS) for source in reading.sources]
     for id_, parameters in owners:
         created = [p.key for p in parameters if storage.ensure(id_, p)]
@@ -213,7 +217,7 @@ def unreadable_values(scene: bpy.types.Scene, reading: scene_reader.SceneReading
                       materials: list[bpy.types.Material]) -> list[str]:
     """One message per GL custom property whose raw value is not of its type (edited by
     hand or by a script): the look uses the default there (``drivers.drive_gl_value``)."""
-    owners = [(scene, SCENE_PARAMETERS)]
+    owners: list[tuple[bpy.types.ID, tuple[Parameter, ...]]] = [(scene, SCENE_PARAMETERS)]
     owners += [(source.object.data, LIGHT_PARAMETERS) for source in reading.sources]
     owners += [(material, MATERIAL_PARAMETERS) for material in materials]
     return [message for id_, parameters in owners for parameter in parameters
@@ -231,7 +235,7 @@ def _remove_created_values(scene: bpy.types.Scene) -> None:
     """Drop the GL values apply created, unless the user changed them since or another
     applied scene still reads them."""
     keep = _lights_of_other_applied_scenes(scene)
-    owners = [(scene, SCENE_PARAMETERS)]
+    owners: list[tuple[bpy.types.ID, tuple[Parameter, ...]]] = [(scene, SCENE_PARAMETERS)]
     owners += [(light, LIGHT_PARAMETERS) for light in bpy.data.lights
                if CREATED in light and light.as_pointer() not in keep and light.library is None]
     for id_, parameters in owners:
@@ -251,7 +255,7 @@ def _users(objects: Iterable[bpy.types.Object]) -> dict[str, list[bpy.types.Obje
     return users
 
 
-def plan(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
+def tree_contents(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
          materials: list[bpy.types.Material], objects: list[bpy.types.Object],
          shadings: dict[str, str]) -> dict[str, tuple[MaterialFeatures, frozenset[int]]]:
     """What each material's tree holds: its features and, for its users lit per pixel, the
@@ -266,10 +270,10 @@ def plan(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
         features = scene_reader.material_features(material, settings.prune)
         per_pixel = [o for o in users.get(material.name_full, [])
                      if shadings[o.name_full] == "PHONG"]
-        dropped = frozenset()
+        dropped: frozenset[int] = frozenset()
         if per_pixel and settings.prune and not any(o.as_pointer() in instanced
                                                     for o in per_pixel):
-            dropped = culling.culled(reading.sources, material, per_pixel,
+            dropped = culling.culled(reading, material, per_pixel,
                                      settings.tolerance, facts)
         result[material.name_full] = (features, dropped)
     return result
@@ -295,7 +299,7 @@ class Build:
     carries one of our names."""
 
     def __init__(self, scene: bpy.types.Scene, materials: list[bpy.types.Material],
-                 objects: list[bpy.types.Object], report: Report,
+                 objects: list[bpy.types.Object], report: LookOutcome,
                  applying: bool = False) -> None:
         _refuse_foreign_groups()
         self.scene, self.materials, self.objects, self.report = scene, materials, objects, report
@@ -315,7 +319,7 @@ class Build:
             report.warnings.append("Term passes are written by objects lit per pixel only, "
                                    "not by " + ", ".join(f"'{name}'" for name in per_vertex))
         self.cache: dict[str, bpy.types.NodeTree] = {}
-        self.planned = plan(scene, reading, materials, objects, self.shadings)
+        self.planned = tree_contents(scene, reading, materials, objects, self.shadings)
         self.features = {name: f for name, (f, _) in self.planned.items()}
         self.users = _users(objects)
         self.shared = with_users_elsewhere(materials, objects)
@@ -385,7 +389,7 @@ class Build:
         return build_model_group(self.scene, lit, material_features, kept, self.cache, slots,
                                  self.term_passes)
 
-    def _vertex_model(self, material_features: MaterialFeatures, shading
+    def _vertex_model(self, material_features: MaterialFeatures, shading: Shading
                       ) -> bpy.types.NodeTree:
         key = (material_features, shading)
         if key not in self.vertex_models:
@@ -395,10 +399,10 @@ class Build:
         return self.vertex_models[key]
 
     def _object_step(self, obj: bpy.types.Object) -> None:
-        shading = self.shadings[obj.name_full]
-        if shading == "PHONG":
+        if self.shadings[obj.name_full] == "PHONG":
             self.object_groups.append((obj, None))
             return
+        shading = cast(Shading, self.shadings[obj.name_full])  # not PHONG: FLAT or GOURAUD
         # Slots without an editable material light with GL's default material.
         features = self.features
         slots = [(m, self._vertex_model(features[m.name_full], shading))
@@ -422,7 +426,7 @@ class Build:
                                if tree.as_pointer() not in self._before
                                and group_sockets.is_generated(tree)])
 
-    def write(self) -> Report:
+    def write(self) -> LookOutcome:
         """Build what is left, then give the materials and objects their groups."""
         try:
             while self.step():
@@ -457,7 +461,7 @@ def start_apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | No
     objects that have it already keep it (Apply to Selected adds to them). A look of GL
     Lighting 0.1.0 is taken up first (``legacy_looks``)."""
     legacy_looks.take_up(scene)
-    report = Report()
+    report = LookOutcome()
     candidates = scene_reader.scene_objects(scene) if objects is None else objects
     materials, lit = _collect(scene, candidates, report)
     if not materials:
@@ -473,14 +477,14 @@ def start_apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | No
 
 
 def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None,
-          progress: stepped.Progress | None = None) -> Report:
+          progress: stepped.Progress | None = None) -> LookOutcome:
     """Give the objects (default: every object of the scene) the GL look (see
     :func:`start_apply`); ``progress`` as for ``stepped.run``."""
     return stepped.run(start_apply(scene, objects), progress)  # type: ignore[return-value]
 
 
 def _note_other_scenes(scene: bpy.types.Scene, objects: list[bpy.types.Object],
-                       report: Report) -> None:
+                       report: LookOutcome) -> None:
     """An object is one object in every scene it is linked into: its look (and the lights
     that light it) is this scene's there too. Said once, naming them."""
     others_of: dict[int, list[str]] = {}  # Object.users_scene scans every scene per object
@@ -519,13 +523,13 @@ def applied_materials(scene: bpy.types.Scene) -> list[bpy.types.Material]:
     return applied_objects(scene)[0]
 
 
-def update(scene: bpy.types.Scene) -> Report:
+def update(scene: bpy.types.Scene) -> LookOutcome:
     """Rebuild the GL trees of the scene's applied materials in place (lights or features
     changed)."""
     materials, objects = applied_objects(scene)
     if not materials:
-        return Report()
-    return stepped.run(Build(scene, materials, objects, Report()))  # type: ignore[return-value]
+        return LookOutcome()
+    return stepped.run(Build(scene, materials, objects, LookOutcome()))  # type: ignore[return-value]
 
 
 def _left_behind(scene: bpy.types.Scene) -> tuple[list[bpy.types.Material],
@@ -533,7 +537,8 @@ def _left_behind(scene: bpy.types.Scene) -> tuple[list[bpy.types.Material],
     """Applied materials, and objects carrying the look's flag or shading modifier, that no
     other applied scene shows: what was swapped off an object, unlinked or orphaned while
     applied."""
-    materials, objects = set(), set()
+    materials: set[int] = set()
+    objects: set[int] = set()
     for other in bpy.data.scenes:
         if other != scene and other.gl_lighting.is_applied:
             other_materials, other_objects = applied_objects(other)
@@ -546,12 +551,12 @@ def _left_behind(scene: bpy.types.Scene) -> tuple[list[bpy.types.Material],
              and (OBJECT_FLAG in o or vertex_shading.modifier(o) is not None)])
 
 
-def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> Report:
+def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> LookOutcome:
     """Restore every material of the scene as it was before the GL look, and whatever the
     look was given that left the scene since (still applied, shown by no other applied
     scene); remove what bakes made (``keep_baked``: leave it as user data)."""
     legacy_looks.take_up(scene)
-    report = Report()
+    report = LookOutcome()
     materials, objects = applied_objects(scene)
     stray_materials, stray_objects = _left_behind(scene)
     materials += [m for m in stray_materials if m not in materials]

@@ -21,9 +21,9 @@ import secrets
 
 import bpy
 
-from ..node_groups.drivers import drive_gl_value
 from ..node_groups.equation.parameters import MATERIAL_PARAMETERS
 from ..node_groups.geometry_model import LIT_PER_VERTEX
+from ..node_groups.material_sockets import PARAMETERS, drive_material_sockets
 from ..node_groups.node_builder import mix_colors
 from ..node_groups.shader_model import COLOR, TERM_PASSES, evaluated_node_count
 from . import storage
@@ -50,7 +50,6 @@ NODE_NAMES = {ROLE_GROUP: "GL Lighting", ROLE_EMISSION: "GL Lighting Emission",
 AOV_ROLES = {f"aov {field}": name for field, name in TERM_PASSES.items()}
 NODE_NAMES |= {role: f"{name} AOV" for role, name in AOV_ROLES.items()}
 NODE_COLOR = (0.55, 0.35, 0.15)
-_PARAMS = {p.name.capitalize(): p for p in MATERIAL_PARAMETERS}
 
 
 class MaterialSkipped(Exception):
@@ -154,7 +153,7 @@ def _fully_driven(tree: bpy.types.NodeTree, group: bpy.types.Node) -> bool:
     prefix = f'nodes["{group.name}"].inputs['
     driven = {(fc.data_path, fc.array_index) for fc in tree.animation_data.drivers
               if fc.data_path.startswith(prefix) and fc.is_valid}
-    wanted = sum(3 if _PARAMS[s.name].is_color else 1 for s in group.inputs)
+    wanted = sum(3 if PARAMETERS[s.name].is_color else 1 for s in group.inputs)
     return len(driven) == wanted
 
 
@@ -184,6 +183,14 @@ def _sync_role(material: bpy.types.Material, nodes: dict, role: str, bl_idname: 
     return node
 
 
+def _ensure_role(material: bpy.types.Material, nodes: dict, role: str, bl_idname: str,
+                 location: tuple[float, float]) -> bpy.types.Node:
+    """The owned node of ``role``, created if missing."""
+    node = _sync_role(material, nodes, role, bl_idname, True, location)
+    assert node is not None
+    return node
+
+
 def apply(material: bpy.types.Material, scene: bpy.types.Scene,
           model_group: bpy.types.NodeTree | None,
           vertex_group: bpy.types.NodeTree | None, keep_own: bool) -> None:
@@ -204,13 +211,13 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
     # The group node holds the only tree the material needs (so switching the shading keeps
     # the node); the per-vertex colour gets its own node only where both are needed.
     both = model_group is not None and vertex_group is not None
-    group = _sync_role(material, nodes, ROLE_GROUP, "ShaderNodeGroup", True, (x, 300.0))
+    group = _ensure_role(material, nodes, ROLE_GROUP, "ShaderNodeGroup", (x, 300.0))
     vertex = _sync_role(material, nodes, ROLE_VERTEX, "ShaderNodeGroup", both, (x, 500.0))
     choice = _sync_role(material, nodes, ROLE_CHOICE, "ShaderNodeMix", both, (x + 250.0, 450.0))
-    emission = _sync_role(material, nodes, ROLE_EMISSION, "ShaderNodeEmission", True,
-                          (x + 500.0, 300.0))
-    output = _sync_role(material, nodes, ROLE_OUTPUT, "ShaderNodeOutputMaterial", True,
-                        (x + 1000.0, 300.0))
+    emission = _ensure_role(material, nodes, ROLE_EMISSION, "ShaderNodeEmission",
+                            (x + 500.0, 300.0))
+    output = _ensure_role(material, nodes, ROLE_OUTPUT, "ShaderNodeOutputMaterial",
+                          (x + 1000.0, 300.0))
     own = _own_output(material) if keep_own else None
     linked = {name: own.inputs[name].links[0].from_socket
               for name in ("Surface", "Volume", "Displacement")
@@ -236,16 +243,10 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
         group.node_tree = primary
     group.width = 200.0
     if model_group is not None and not keep_drivers:
-        for socket in group.inputs:
-            parameter = _PARAMS[socket.name]
-            if parameter.is_color:
-                for i in range(3):
-                    drive_gl_value(socket, "default_value", i, material, parameter, i)
-            else:
-                drive_gl_value(socket, "default_value", -1, material, parameter)
+        drive_material_sockets(group, material)
     if vertex is not None and vertex.node_tree is not vertex_group:
         vertex.node_tree = vertex_group
-    if choice is not None:
+    if choice is not None and vertex is not None:  # both, or neither
         color = mix_colors(tree, choice, vertex.outputs[LIT_PER_VERTEX], group.outputs[COLOR],
                            vertex.outputs[COLOR])
     else:
@@ -263,6 +264,7 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
     if own is None:
         tree.links.new(emission.outputs[0], output.inputs["Surface"])
     else:
+        assert flag is not None  # synced with own
         flag.attribute_type, flag.attribute_name = "OBJECT", OBJECT_FLAG
         _route_own(tree, mixes, linked, flag.outputs["Fac"], emission, output)
     for other in tree.nodes:

@@ -30,12 +30,13 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import cast
 
 import bpy
 import numpy as np
 
 from . import checks, normals_math
-from .reporting import send_notes
+from .reporting import Outcome, send_notes
 
 ANALYTIC_ATTRIBUTE = "gl_analytic_normal"
 BACKUP_KEY = "gl_normals_backup"
@@ -79,10 +80,10 @@ class NormalsError(RuntimeError):
 
 
 @dataclass
-class Report:
+class NormalsOutcome(Outcome):
+    """What a normals operation did: the meshes it changed."""
+
     changed: list[str] = field(default_factory=list)
-    skipped: list[str] = field(default_factory=list)
-    warnings: list[str] = field(default_factory=list)
 
 
 # --- which meshes ---------------------------------------------------------------------------
@@ -95,7 +96,7 @@ def _users_by_mesh() -> dict[int, list[bpy.types.Object]]:
     return users
 
 
-def target_meshes(objects: Iterable[bpy.types.Object], report: Report
+def target_meshes(objects: Iterable[bpy.types.Object], report: NormalsOutcome
                   ) -> list[tuple[bpy.types.Mesh, bpy.types.Object]]:
     """Each editable mesh of ``objects`` once, with one object using it; the rest reported."""
     found: dict[int, tuple[bpy.types.Mesh, bpy.types.Object]] = {}
@@ -170,7 +171,8 @@ def mesh_arrays(mesh: bpy.types.Mesh) -> tuple[np.ndarray, normals_math.Polygons
     sizes = np.empty(len(mesh.polygons), dtype=np.int32)
     mesh.polygons.foreach_get("loop_total", sizes)
     offsets = np.concatenate(([0], np.cumsum(sizes, dtype=np.int64)))
-    return positions.reshape(-1, 3), normals_math.Polygons(corner_verts, offsets)
+    return positions.reshape(-1, 3), normals_math.Polygons(corner_verts.astype(np.int64),
+                                                           offsets)
 
 
 def corner_normals(mesh: bpy.types.Mesh) -> np.ndarray:
@@ -254,7 +256,8 @@ def _vertex_normals(mesh: bpy.types.Mesh, method: str) -> np.ndarray:
             raise NormalsError(f"'{ANALYTIC_ATTRIBUTE}' of mesh '{mesh.name}' is not finite")
         return normals_math.normalized(values)  # zero: "no normal", keeps Blender's default
     positions, polygons = mesh_arrays(mesh)
-    return normals_math.vertex_normals(positions, polygons, method)
+    # the other _CUSTOM_METHODS are the weightings of normals_math
+    return normals_math.vertex_normals(positions, polygons, cast(normals_math.Method, method))
 
 
 def apply_method(mesh: bpy.types.Mesh, obj: bpy.types.Object, method: str,
@@ -382,8 +385,8 @@ def restore(mesh: bpy.types.Mesh, obj: bpy.types.Object) -> float | None:
 # --- whole operations -----------------------------------------------------------------------
 
 def set_normals(objects: Iterable[bpy.types.Object], method: str,
-                angle: float = math.radians(30.0)) -> Report:
-    report = Report()
+                angle: float = math.radians(30.0)) -> NormalsOutcome:
+    report = NormalsOutcome()
     for mesh, obj in target_meshes(objects, report):
         try:
             apply_method(mesh, obj, method, angle)
@@ -394,8 +397,8 @@ def set_normals(objects: Iterable[bpy.types.Object], method: str,
     return report
 
 
-def restore_normals(objects: Iterable[bpy.types.Object]) -> Report:
-    report = Report()
+def restore_normals(objects: Iterable[bpy.types.Object]) -> NormalsOutcome:
+    report = NormalsOutcome()
     for mesh, obj in target_meshes(objects, report):
         try:
             worst = restore(mesh, obj)

@@ -9,7 +9,7 @@ from . import checks, look, stepped, sync
 from .reporting import send_notes
 
 
-def _report(operator: bpy.types.Operator, report: look.Report, verb: str) -> None:
+def _report(operator: bpy.types.Operator, report: look.LookOutcome, verb: str) -> None:
     send_notes(operator, report)
     operator.report({"INFO"}, report.summary(verb))
 
@@ -46,7 +46,7 @@ class GL_LIGHTING_OT_apply(stepped.SteppedOperator, bpy.types.Operator):
     def _job_for(self, context: bpy.types.Context) -> look.Build:
         return look.start_apply(context.scene, self._objects(context))
 
-    def _finish(self, context: bpy.types.Context, report: look.Report) -> set[str]:
+    def _finish(self, context: bpy.types.Context, report: look.LookOutcome) -> set[str]:
         sync.remember(context.scene)
         _report(self, report, "applied to")
         return {"FINISHED"}

@@ -7,7 +7,12 @@ from dataclasses import dataclass, field
 
 import bpy
 
-from ..node_groups.equation.model import LightFeatures, MaterialFeatures, SceneFeatures
+from ..node_groups.equation.model import (
+    LightFeatures,
+    LightType,
+    MaterialFeatures,
+    SceneFeatures,
+)
 from ..node_groups.equation.parameters import (
     LIGHT_PARAMETERS,
     MATERIAL_PARAMETERS,
@@ -23,7 +28,7 @@ from . import storage
 _LIGHT = by_name(LIGHT_PARAMETERS)
 _MATERIAL = by_name(MATERIAL_PARAMETERS)
 _SCENE = by_name(SCENE_PARAMETERS)
-GL_TYPES = {"POINT": "POINT", "SPOT": "SPOT", "SUN": "SUN"}
+GL_TYPES: dict[str, LightType] = {"POINT": "POINT", "SPOT": "SPOT", "SUN": "SUN"}
 
 
 @dataclass
@@ -44,10 +49,10 @@ def _native_live(id_: bpy.types.ID, *paths: str) -> bool:
     return any(storage.is_animated(id_, p) for p in paths)
 
 
-def full_light_features(gl_type: str) -> LightFeatures:
+def full_light_features(gl_type: LightType) -> LightFeatures:
     """Every term a light of this type can have: the unpruned tree (for comparisons)."""
     local = gl_type != "SUN"
-    return LightFeatures(gl_type, ambient=True, diffuse=True, specular=True,  # type: ignore[arg-type]
+    return LightFeatures(gl_type, ambient=True, diffuse=True, specular=True,
                          attenuation=(True, True, True) if local else None,
                          cone=gl_type == "SPOT", spot_exponent=gl_type == "SPOT")
 
@@ -69,8 +74,9 @@ def light_features(light: bpy.types.Light, mode: str) -> LightFeatures:
                              cone=gl_type == "SPOT", spot_exponent=False)
     attenuation = None
     if gl_type != "SUN":
-        k = tuple(_live(light, _LIGHT[n], 0.0) for n in (
-            "constant_attenuation", "linear_attenuation", "quadratic_attenuation"))
+        k = (_live(light, _LIGHT["constant_attenuation"], 0.0),
+             _live(light, _LIGHT["linear_attenuation"], 0.0),
+             _live(light, _LIGHT["quadratic_attenuation"], 0.0))
         unit = (not k[1] and not k[2] and not _live(light, _LIGHT["constant_attenuation"], 1.0))
         attenuation = None if unit else k
     return LightFeatures(
@@ -78,7 +84,7 @@ def light_features(light: bpy.types.Light, mode: str) -> LightFeatures:
         ambient=_live(light, _LIGHT["ambient"], 0.0),
         diffuse=_live(light, _LIGHT["diffuse"], 0.0),
         specular=_live(light, _LIGHT["specular"], 0.0),
-        attenuation=attenuation,  # type: ignore[arg-type]
+        attenuation=attenuation,
         cone=gl_type == "SPOT",
         spot_exponent=gl_type == "SPOT" and _live(light, _LIGHT["spot_exponent"], 0.0),
     )
@@ -203,6 +209,7 @@ def _linked(obj: bpy.types.Object) -> bool:
 def read_scene(scene: bpy.types.Scene) -> SceneReading:
     settings = scene.gl_lighting
     sources, warnings = [], []
+    lights: list[tuple[bpy.types.Object, Visibility | None, Chain, tuple[bpy.types.ID, ...]]]
     lights = [(obj, light_visibility(scene, obj), (), ()) for obj in gl_light_objects(scene)]
     lights += [(i.light, light_visibility(scene, i.instancers[0][0]), i.instancers, i.gates)
                for i in instanced_lights(scene)]
@@ -223,11 +230,13 @@ def read_scene(scene: bpy.types.Scene) -> SceneReading:
                             "colour temperature")
         features = (light_features(light, mode) if settings.prune
                     else full_light_features(GL_TYPES[light.type]))
+        # gl_light_objects and instanced_lights keep the lights that may render
+        assert visibility is not None
         sources.append(LightSource(obj, features, mode, visibility, instancers, gates))
     if len(sources) > 8:
         warnings.append(f"{len(sources)} lights: more than GL's 8 are supported here, each "
                         "adds about 20–30 nodes to every material")
-    features = SceneFeatures(
+    scene_features = SceneFeatures(
         lights=tuple(s.features for s in sources),
         global_ambient=not settings.prune or _live(scene, _SCENE["global_ambient"], 0.0),
         local_viewer=settings.local_viewer,
@@ -235,7 +244,7 @@ def read_scene(scene: bpy.types.Scene) -> SceneReading:
         specular_model=settings.specular_model,
         clamp=settings.clamp,
     )
-    return SceneReading(features, sources, list(dict.fromkeys(warnings)))  # once per light
+    return SceneReading(scene_features, sources, list(dict.fromkeys(warnings)))  # once per light
 
 
 def material_features(material: bpy.types.Material, prune: bool = True) -> MaterialFeatures:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Callable
-from typing import Protocol
+from typing import Any, Protocol
 
 import bpy
 
@@ -89,7 +89,7 @@ class SteppedOperator:
     def _job_for(self, context: bpy.types.Context) -> Job:
         raise NotImplementedError
 
-    def _finish(self, context: bpy.types.Context, written: object) -> set[str]:
+    def _finish(self, context: bpy.types.Context, written: Any) -> set[str]:
         raise NotImplementedError
 
     def invoke(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:

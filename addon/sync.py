@@ -29,7 +29,7 @@ def signature(scene: bpy.types.Scene) -> object:
     materials, objects = look.applied_objects(scene)
     shading = look.shading_plan(scene, objects)
     shadings = shading.shadings
-    planned = look.plan(scene, reading, materials, objects, shadings)
+    planned = look.tree_contents(scene, reading, materials, objects, shadings)
     return (reading.features,
             tuple((s.name, s.mode, s.visibility) for s in reading.sources),
             tuple(sorted(shadings.items())), shading.placement.key(),

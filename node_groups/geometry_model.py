@@ -16,13 +16,12 @@ from typing import Literal
 
 import bpy
 
-from .drivers import drive_gl_value
 from .equation import model
 from .equation.expr import VECTOR, Expr, input_, inputs_of, labelled, normalize
-from .equation.parameters import MATERIAL_PARAMETERS
 from .group_sockets import SocketSpec, built, ensure_group, final_name, group_io, mark_built
 from .instance_transform import INSTANCE_TAG, Chain, chain_identity, chain_transform
-from .node_builder import connect, emit, mix_colors, set_socket_value
+from .material_sockets import drive_material_sockets, material_sockets
+from .node_builder import connect, emit, mix_colors
 from .shader_model import COLOR, SUM, chunk_group, light_chunks
 from .sources import (
     GEOMETRY_TREE,
@@ -42,7 +41,6 @@ FRONT, BACK = "gl_lighting_color", "gl_lighting_color_back"
 LIT_PER_VERTEX = "gl_lighting_lit_per_vertex"
 Shading = Literal["FLAT", "GOURAUD"]
 DOMAIN = {"FLAT": "FACE", "GOURAUD": "CORNER"}
-_PARAMETERS = {p.name.capitalize(): p for p in MATERIAL_PARAMETERS}
 TRANSFORM = "Transform"  # the vertex model's input: the object-to-world matrix it lights at
 
 
@@ -54,12 +52,6 @@ def slot_attribute(name: str, slot: int) -> str:
 
 def _digest(identity: object) -> str:
     return hashlib.sha1(repr(identity).encode()).hexdigest()[:6]
-
-
-def _material_sockets(needed: set[str]) -> list[SocketSpec]:
-    return [SocketSpec(p.name.capitalize(), "color" if p.is_color else "float",
-                       f"{p.gl_name} of the material")
-            for p in MATERIAL_PARAMETERS if f"m_{p.name}" in needed]
 
 
 def _corner_normal(tree: bpy.types.NodeTree) -> bpy.types.NodeSocket:
@@ -202,7 +194,7 @@ def build_vertex_model(scene: bpy.types.Scene, scene_features: model.SceneFeatur
     needed = inputs_of([base, *(point[n] for n in used_point), *normals])
     needed |= {f"m_{n[len('material '):]}" for n in term_inputs if n.startswith("material ")}
 
-    inputs = [*_material_sockets(needed), SocketSpec(TRANSFORM, "matrix", "object to world")]
+    inputs = [*material_sockets(needed), SocketSpec(TRANSFORM, "matrix", "object to world")]
     tree = ensure_group(name, GEOMETRY_TREE, inputs,
                         [SocketSpec(attribute, "color") for attribute, _ in sides])
     group_in, group_out = group_io(tree, 0.0)
@@ -250,17 +242,7 @@ def _lit_by_material(tree: bpy.types.NodeTree,
         node.node_tree, node.location = vertex_model, (0.0, y - 250.0 * k)
         node.label = material.name if material else "GL default material"
         tree.links.new(transform, node.inputs[TRANSFORM])
-        for socket in node.inputs:
-            if socket.name == TRANSFORM:
-                continue
-            parameter = _PARAMETERS[socket.name]
-            if material is None:
-                set_socket_value(socket, parameter.default)
-            elif parameter.is_color:
-                for i in range(3):
-                    drive_gl_value(socket, "default_value", i, material, parameter, i)
-            else:
-                drive_gl_value(socket, "default_value", -1, material, parameter)
+        drive_material_sockets(node, material)
         for side in sides:
             colors[side].append(node.outputs[side])
     return colors

@@ -10,6 +10,7 @@ import bpy
 
 from ...node_groups.equation import physical
 from .. import material_tree
+from ..reporting import Outcome
 from . import pbr
 
 PRINCIPLED = "ShaderNodeBsdfPrincipled"
@@ -17,10 +18,10 @@ _PASS_THROUGH = {"NodeReroute"}
 
 
 @dataclass
-class Outcome:
+class ConversionOutcome(Outcome):
+    """What Set From Principled did: the materials it set."""
+
     materials: list[str] = field(default_factory=list)
-    skipped: list[str] = field(default_factory=list)
-    warnings: list[str] = field(default_factory=list)
 
 
 def _active_output(material: bpy.types.Material) -> bpy.types.Node | None:
@@ -69,21 +70,21 @@ def gl_values(node: bpy.types.Node) -> tuple[dict[str, object], list[str]]:
     linked: list[str] = []
     tint = _value(node, "Specular Tint", linked)
     strength = _value(node, "Emission Strength", linked) or 0.0
-    emission = _value(node, "Emission Color", linked) or (0.0, 0.0, 0.0)
+    red, green, blue = _value(node, "Emission Color", linked) or (0.0, 0.0, 0.0)
     values = physical.gl_from_principled(
-        base_color=_value(node, "Base Color", linked),  # type: ignore[arg-type]
-        metallic=_value(node, "Metallic", linked),  # type: ignore[arg-type]
-        roughness=_value(node, "Roughness", linked),  # type: ignore[arg-type]
-        ior=_value(node, "IOR", linked) or 1.5,  # type: ignore[arg-type]
-        ior_level=_value(node, "Specular IOR Level", linked) or 0.5,  # type: ignore[arg-type]
+        base_color=_value(node, "Base Color", linked),
+        metallic=_value(node, "Metallic", linked),
+        roughness=_value(node, "Roughness", linked),
+        ior=_value(node, "IOR", linked) or 1.5,
+        ior_level=_value(node, "Specular IOR Level", linked) or 0.5,
         tint=tint if isinstance(tint, tuple) else (1.0, 1.0, 1.0),
-        emission=tuple(c * strength for c in emission),  # type: ignore[arg-type, union-attr]
+        emission=(red * strength, green * strength, blue * strength),
     )
     return values, linked
 
 
-def set_from_principled(materials: list[bpy.types.Material]) -> Outcome:
-    outcome = Outcome()
+def set_from_principled(materials: list[bpy.types.Material]) -> ConversionOutcome:
+    outcome = ConversionOutcome()
     for material in materials:
         node = principled_node(material)
         if node is None:

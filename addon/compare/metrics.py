@@ -11,6 +11,7 @@ so that black pixels do not divide by zero.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -31,7 +32,20 @@ def difference(render: np.ndarray, reference: np.ndarray) -> np.ndarray:
     return np.where(finite, np.abs(np.where(finite, a, 0.0) - np.where(finite, b, 0.0)), 0.0)
 
 
-def compare(render: np.ndarray, reference: np.ndarray) -> dict[str, float | int]:
+@dataclass(frozen=True)
+class Difference:
+    """How far a render is from the reference (``records.RenderResult`` carries it)."""
+
+    rmse: float
+    psnr: float
+    max_abs: float
+    mean_abs: float
+    nonfinite: int
+    max_rel: float
+    covered_pixels: int
+
+
+def compare(render: np.ndarray, reference: np.ndarray) -> Difference:
     if render.shape != reference.shape:
         raise ValueError(f"render is {render.shape[1]}×{render.shape[0]}, the reference "
                          f"{reference.shape[1]}×{reference.shape[0]}")
@@ -45,12 +59,12 @@ def compare(render: np.ndarray, reference: np.ndarray) -> dict[str, float | int]
         max_rel = float((diff[covered] / base).max())
     else:
         max_rel = 0.0
-    return {
-        "rmse": rmse,
-        "psnr": float(psnr),
-        "max_abs": float(diff.max()) if diff.size else 0.0,
-        "mean_abs": float(diff.mean()) if diff.size else 0.0,
-        "nonfinite": nonfinite(render),
-        "max_rel": max_rel,
-        "covered_pixels": int(covered.sum()),
-    }
+    return Difference(
+        rmse=rmse,
+        psnr=float(psnr),
+        max_abs=float(diff.max()) if diff.size else 0.0,
+        mean_abs=float(diff.mean()) if diff.size else 0.0,
+        nonfinite=nonfinite(render),
+        max_rel=max_rel,
+        covered_pixels=int(covered.sum()),
+    )

@@ -28,7 +28,7 @@ NODE_TAG = "gl_lighting_compare"  # on the temporary nodes, so a crash leaves th
 
 
 @dataclass
-class Notes:
+class PbrMapping:
     lights: list[dict] = field(default_factory=list)
     materials: list[dict] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
@@ -85,7 +85,6 @@ def _uses_nodes(material: bpy.types.Material) -> bool:
 
 
 def _derived_material(material: bpy.types.Material, restorer: Restorer) -> dict:
-    gl = {p.name: storage.get_value(material, p) for p in MATERIAL_PARAMETERS}
     if not _uses_nodes(material):
         restorer.set(material, "use_nodes", True)
     tree = material.node_tree
@@ -102,8 +101,9 @@ def _derived_material(material: bpy.types.Material, restorer: Restorer) -> dict:
 
     right = max((n.location.x for n in tree.nodes), default=0.0) + 300.0
     shaders = []
-    diffuse, specular, emission = gl["diffuse"], gl["specular"], gl["emission"]
-    shininess = float(gl["shininess"])
+    diffuse, specular, emission = (storage.get_color(material, _MATERIAL[n])
+                                   for n in ("diffuse", "specular", "emission"))
+    shininess = storage.get_float(material, _MATERIAL["shininess"])
     if any(diffuse):
         node = new("ShaderNodeBsdfDiffuse", right, -600.0)
         node.inputs["Color"].default_value = (*diffuse, 1.0)
@@ -138,11 +138,12 @@ def _derived_material(material: bpy.types.Material, restorer: Restorer) -> dict:
     output.is_active_output = True
     return {"material": material.name, "base_color": list(diffuse),
             "glossy_color": list(glossy), "roughness": roughness,
-            "emission": list(emission), "gl_ambient": list(gl["ambient"])}
+            "emission": list(emission),
+            "gl_ambient": list(storage.get_color(material, _MATERIAL["ambient"]))}
 
 
 def _own_material(material: bpy.types.Material, restorer: Restorer,
-                  notes: Notes) -> dict:
+                  notes: PbrMapping) -> dict:
     record = material.get(material_tree.BACKUP)
     if record is None:  # the GL look is not in this material: it renders as it is
         return {"material": material.name, "shader": "own"}
@@ -169,12 +170,12 @@ def _own_material(material: bpy.types.Material, restorer: Restorer,
 def _derived_light(obj: bpy.types.Object, position: Vector, center: Vector,
                    restorer: Restorer) -> dict:
     light = obj.data
-    diffuse = storage.get_value(light, _LIGHT["diffuse"])
-    coefficients = tuple(float(storage.get_value(light, _LIGHT[n])) for n in (
-        "constant_attenuation", "linear_attenuation", "quadratic_attenuation"))
+    diffuse = storage.get_color(light, _LIGHT["diffuse"])
+    coefficients = (storage.get_float(light, _LIGHT["constant_attenuation"]),
+                    storage.get_float(light, _LIGHT["linear_attenuation"]),
+                    storage.get_float(light, _LIGHT["quadratic_attenuation"]))
     distance = (position - center).length
-    color, energy = physical.light_power(light.type, diffuse, coefficients,  # type: ignore
-                                         distance)
+    color, energy = physical.light_power(light.type, diffuse, coefficients, distance)
     restorer.set(light, "color", color)
     restorer.set(light, "energy", energy)
     for name, neutral in (("use_temperature", False), ("exposure", 0.0)):  # 5.0 lights
@@ -191,10 +192,10 @@ def _derived_light(obj: bpy.types.Object, position: Vector, center: Vector,
     return note
 
 
-def put_in_place(scene: bpy.types.Scene, restorer: Restorer, materials_mode: str) -> Notes:
+def put_in_place(scene: bpy.types.Scene, restorer: Restorer, materials_mode: str) -> PbrMapping:
     """Make the scene render physically based: derived (or the materials' own) shaders, and
     Blender light powers from the GL values of 'CLASSIC' lights."""
-    notes = Notes()
+    notes = PbrMapping()
     for material in scene_materials(scene):
         if materials_mode == "DERIVED":
             notes.materials.append(_derived_material(material, restorer))

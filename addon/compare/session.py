@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from dataclasses import asdict
 from pathlib import Path
 
 import bpy
@@ -59,7 +60,7 @@ class Session:
         self.results: list[RenderResult] = []
         self.skipped: list[Skipped] = []
         self.warnings: list[str] = []
-        self.notes: pbr.Notes | None = None
+        self.notes: pbr.PbrMapping | None = None
         self.status, self.message = "running", ""
         self.started = time.perf_counter()
         self.index = 0
@@ -123,10 +124,11 @@ class Session:
             if self._phase == "PBR":
                 self._report_restore_errors(self._physical.restore())
             self._phase = "GL"
-            variant = (item.shading, item.specular_model)
-            if variant != self._variant:
-                self._use_variant(*variant)  # type: ignore[arg-type]
-                self._variant = variant  # type: ignore[assignment]
+            shading, specular_model = item.shading, item.specular_model
+            assert shading is not None and specular_model is not None  # a GL item has both
+            if (shading, specular_model) != self._variant:
+                self._use_variant(shading, specular_model)
+                self._variant = (shading, specular_model)
         return time.perf_counter() - start
 
     def _use_variant(self, shading: str, specular_model: str) -> None:
@@ -138,7 +140,11 @@ class Session:
                 report_ = look.apply(self.scene)
             except look.LookError as error:
                 raise render.RenderFailed(f"the GL look cannot be applied: {error}") from None
-            self._gl.on_restore(lambda: (look.revert(self.scene), sync.forget(self.scene)))
+            def restore() -> None:
+                look.revert(self.scene)
+                sync.forget(self.scene)
+
+            self._gl.on_restore(restore)
             sync.remember(self.scene)
             self.warnings += [w for w in report_.warnings + report_.skipped
                               if w not in self.warnings]
@@ -179,7 +185,7 @@ class Session:
             name=item.name, label=item.label, engine=item.engine, look=item.look,
             role=item.role, samples=item.samples, shading=item.shading,
             specular_model=item.specular_model, seconds=seconds, prepare_seconds=prepare,
-            **metrics.compare(rgba, self._reference), exr=exr.name,
+            **asdict(metrics.compare(rgba, self._reference)), exr=exr.name,
             png=f"{item.name}.png", heatmap=heatmap, heatmap_max=heatmap_max))
 
     # --- ending ----------------------------------------------------------------------------
