@@ -274,4 +274,4 @@ def bake(scene: bpy.types.Scene, *, progress: stepped.Progress | None = None, **
     """Bake the GL look of the scene's lit objects at the current frame (options: those of
     :class:`Bake`). ``progress(done, total, next object)`` is called before each object and
     once at the end; whatever it raises stops the bake with nothing written."""
-    return stepped.run(Bake(scene, **options), progress)  # type: ignore[return-value]
+    return stepped.run(Bake(scene, **options), progress)

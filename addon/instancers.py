@@ -40,6 +40,9 @@ class Placement:
     chains: dict[int, dict[int, Chain]] = field(default_factory=dict)  # object → slot → chain
     tags: dict[int, tuple[bpy.types.Object, int]] = field(default_factory=dict)  # Empty → slot
     unplaced: dict[int, str] = field(default_factory=dict)  # object → why it is lit per pixel
+    # Lights drawn as Geometry Nodes, particle, vertex or face instances: those instances
+    # light nothing (the look's lights are the scene's and its collection instances').
+    unfollowed_lights: list[str] = field(default_factory=list)
 
     def slots(self, obj: bpy.types.Object) -> dict[int, Chain]:
         return self.chains.get(obj.as_pointer(), {})
@@ -103,7 +106,11 @@ def place(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object]) -> Placem
     and which of them cannot be had, with the reason."""
     wanted = {o.as_pointer(): o for o in objects}
     placement = Placement()
-    for obj in _other_instancing(scene) & wanted.keys():
+    other = _other_instancing(scene)
+    if other:
+        placement.unfollowed_lights = sorted(o.name for o in bpy.data.objects
+                                             if o.type == "LIGHT" and o.as_pointer() in other)
+    for obj in other & wanted.keys():
         placement.unplaced[obj] = "drawn as Geometry Nodes or particle instances, which a " \
                                   "modifier cannot light where each instance is"
     drawn_by: dict[int, dict[int, list[Chain]]] = {}  # Empty → object → chains

@@ -313,6 +313,9 @@ class Build:
         if reasons:
             report.warnings.append("GL Lighting: lit per pixel instead of per vertex or face: "
                                    + ", ".join(reasons))
+        report.warnings += [f"'{name}' is also drawn as Geometry Nodes, particle, vertex or "
+                            "face instances, which the GL look does not follow: those "
+                            "instances light nothing" for name in self.placement.unfollowed_lights]
         self.term_passes = scene.gl_lighting.term_passes
         per_vertex = sorted(o.name for o in objects if self.shadings[o.name_full] != "PHONG")
         if self.term_passes and per_vertex:
@@ -480,7 +483,7 @@ def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = N
           progress: stepped.Progress | None = None) -> LookOutcome:
     """Give the objects (default: every object of the scene) the GL look (see
     :func:`start_apply`); ``progress`` as for ``stepped.run``."""
-    return stepped.run(start_apply(scene, objects), progress)  # type: ignore[return-value]
+    return stepped.run(start_apply(scene, objects), progress)
 
 
 def _note_other_scenes(scene: bpy.types.Scene, objects: list[bpy.types.Object],
@@ -529,7 +532,7 @@ def update(scene: bpy.types.Scene) -> LookOutcome:
     materials, objects = applied_objects(scene)
     if not materials:
         return LookOutcome()
-    return stepped.run(Build(scene, materials, objects, LookOutcome()))  # type: ignore[return-value]
+    return stepped.run(Build(scene, materials, objects, LookOutcome()))
 
 
 def _left_behind(scene: bpy.types.Scene) -> tuple[list[bpy.types.Material],

@@ -9,7 +9,7 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Callable
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol, TypeVar
 
 import bpy
 
@@ -19,7 +19,11 @@ Progress = Callable[[int, int, str], None]  # (steps done, steps in all, the nex
 TICK_SECONDS = 0.05
 
 
-class Job(Protocol):
+Written = TypeVar("Written", covariant=True)  # what a job's write gives back
+Result = TypeVar("Result")
+
+
+class Job(Protocol[Written]):
     done: int
 
     @property
@@ -30,12 +34,12 @@ class Job(Protocol):
 
     def step(self) -> bool: ...  # run the next step; False once every step has run
 
-    def write(self) -> object: ...  # finish: what the user sees changes here
+    def write(self) -> Written: ...  # finish: what the user sees changes here
 
     def cancel(self) -> None: ...  # drop what the steps made
 
 
-def run(job: Job, progress: Progress | None = None) -> object:
+def run(job: Job[Result], progress: Progress | None = None) -> Result:
     """Run every step of ``job`` and write it. ``progress`` is called before each step and
     once at the end; whatever it (or a step) raises, Ctrl-C included, cancels the job."""
     try:
@@ -83,10 +87,15 @@ class SteppedOperator:
 
     refused: type[Exception] = Exception
     what = "work"
-    _job: Job | None = None
+    _job: Job[Any] | None = None
     _timer = None
 
-    def _job_for(self, context: bpy.types.Context) -> Job:
+    if TYPE_CHECKING:  # given by bpy.types.Operator, which the subclass also derives from
+        def execute(self, context: bpy.types.Context) -> set[str]: ...
+
+        def report(self, type: set[str], message: str) -> None: ...
+
+    def _job_for(self, context: bpy.types.Context) -> Job[Any]:
         raise NotImplementedError
 
     def _finish(self, context: bpy.types.Context, written: Any) -> set[str]:
@@ -94,11 +103,11 @@ class SteppedOperator:
 
     def invoke(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
         if bpy.app.background or context.window is None:
-            return self.execute(context)  # type: ignore[attr-defined]
+            return self.execute(context)
         try:
             self._job = self._job_for(context)
         except self.refused as error:
-            self.report({"ERROR"}, str(error))  # type: ignore[attr-defined]
+            self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
         wm = context.window_manager
         wm.progress_begin(0, max(self._job.total, 1))
@@ -112,7 +121,7 @@ class SteppedOperator:
             return {"CANCELLED"}
         if event.type == "ESC":
             self.cancel(context)
-            self.report({"WARNING"},  # type: ignore[attr-defined]
+            self.report({"WARNING"},
                         f"GL Lighting: {self.what} cancelled, nothing was changed")
             return {"CANCELLED"}
         if event.type != "TIMER":

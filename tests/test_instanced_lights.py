@@ -318,3 +318,29 @@ def test_instanced_lights_fit_the_svm_stack_as_lights_of_the_scene_do(gl, tmp_pa
     s.apply()
     assert len([g for g in bpy.data.node_groups if " in Rig " in g.name]) == 32
     _check_passes(s, "Ball", tmp_path, min_pixels=150)
+
+
+def test_lights_drawn_by_vertex_instancing_are_named(gl):
+    """A light drawn at a mesh's vertices (Cycles renders one light per vertex) is not
+    followed: Apply names it once, and names no light that is only collection-instanced."""
+    gls = GLScene(16, 12)
+    gls.sphere("Ball", gls.material("Mat"), radius=1.0)
+    spray = gls.light("POINT", (0.0, 0.0, 0.0), diffuse=(0.5, 0.4, 0.2), name="Spray")
+    kept = gls.light("POINT", (0.0, -2.0, 0.0), diffuse=(0.2, 0.4, 0.5), name="Kept")
+    lamps = bpy.data.collections.new("Lamps")
+    gls.scene.collection.objects.unlink(kept.obj)
+    lamps.objects.link(kept.obj)
+    _instancer("Holder", lamps, gls.scene.collection)
+    mesh = bpy.data.meshes.new("Points")
+    mesh.from_pydata([(1.0, -2.0, 0.0), (-1.0, -2.0, 0.5)], [], [])
+    emitter = bpy.data.objects.new("Emitter", mesh)
+    gls.scene.collection.objects.link(emitter)
+    emitter.instance_type = "VERTS"
+    spray.obj.parent = emitter
+    bpy.context.view_layer.update()
+    drawn = [i for i in bpy.context.evaluated_depsgraph_get().object_instances
+             if i.is_instance and i.object.original.name == "Spray"]
+    assert len(drawn) == 2  # Blender draws the light at both vertices
+    report = gl.addon.look.apply(gls.scene)
+    named = [w for w in report.warnings if "instances light nothing" in w]
+    assert len(named) == 1 and "'Spray'" in named[0], report.warnings
