@@ -109,9 +109,10 @@ def _legacy_modifier(obj: bpy.types.Object) -> bpy.types.Modifier | None:
 
 
 def take_up(scene: bpy.types.Scene) -> None:
-    """Take up every 0.1.0 look of the file, and give the scene (if its look is applied)
-    the materials and objects of it that its objects show. A material whose 0.1.0 nodes
-    were edited since stays as it is (``material_tree.check_editable`` says so)."""
+    """Take up every 0.1.0 look of the file, and give each applied scene (``scene`` first)
+    the materials and objects of it that its objects show: a scene left without them would
+    have its look reverted by another scene's Revert as left behind. A material whose 0.1.0
+    nodes were edited since stays as it is (``material_tree.check_editable`` says so)."""
     taken = {m.as_pointer() for m in bpy.data.materials
              if m.library is None and is_legacy(m) and _take_up_material(m)}
     modified = set()
@@ -122,8 +123,14 @@ def take_up(scene: bpy.types.Scene) -> None:
             obj[vertex_shading.RECORD] = modifier.persistent_uid
             _mark_groups(modifier.node_group)
             modified.add(obj.as_pointer())
-    if not scene.gl_lighting.is_applied:
-        return
+    for applied in sorted(bpy.data.scenes, key=lambda s: s != scene):
+        if applied.gl_lighting.is_applied:
+            _give(applied, taken, modified)
+
+
+def _give(scene: bpy.types.Scene, taken: set[int], modified: set[int]) -> None:
+    """The scene owns the taken-up materials its objects show (unless another scene took
+    them first); those objects, and the ones with a taken-up modifier, get the flag."""
     for obj in scene_reader.scene_objects(scene):
         shown = [slot.material for slot in getattr(obj, "material_slots", ())
                  if slot.material is not None and slot.material.as_pointer() in taken

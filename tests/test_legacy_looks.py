@@ -147,3 +147,23 @@ def test_an_edited_v010_look_is_left_as_it_is_and_said_so(gl, v010_file):
                for s in result.skipped), result.skipped
     assert td.dump_material(edited) == kept
     assert not _legacy_nodes(bpy.data.materials["Phong textured"])
+
+
+def test_reverting_one_scene_of_a_v010_file_keeps_the_other_scenes_look(gl, v010_file):
+    """0.1.0 applied both scenes: Revert in 'Phong' takes 'Phong''s look only; 'Gouraud''s
+    materials keep their nodes and its objects their modifier, and its own Revert then
+    gives the file back."""
+    blend, before = v010_file
+    bpy.ops.wm.open_mainfile(filepath=str(blend))
+    gouraud = bpy.data.scenes["Gouraud"]
+    materials = [m for m in bpy.data.materials if m.name.startswith("Gouraud")]
+    shaded = [o for o in gouraud.objects if gl.addon.vertex_shading.modifier(o) is not None
+              or any(m.name.startswith("GL Lighting") for m in getattr(o, "modifiers", ()))]
+    assert materials and shaded
+    gl.addon.look.revert(bpy.data.scenes["Phong"])
+    assert not _legacy_nodes(bpy.data.materials["Phong textured"])
+    assert gouraud.gl_lighting.is_applied
+    assert all(len(_legacy_nodes(m)) == 3 for m in materials), [m.name for m in materials]
+    assert all(gl.addon.vertex_shading.modifier(o) is not None for o in shaded)
+    gl.addon.look.revert(gouraud)
+    td.assert_same(before, _dump(), "after reverting each scene")
