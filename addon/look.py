@@ -460,16 +460,18 @@ class Build:
 
 def start_apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None
                 ) -> Build:
-    """The pass that gives the objects (default: every object of the scene) the GL look;
-    objects that have it already keep it (Apply to Selected adds to them). A look of GL
+    """The pass that gives the objects (default: every object of the scene; a collection
+    instance: the objects it draws) the GL look; objects that have it already keep it
+    (Apply to Selected adds to them). A look of GL
     Lighting 0.1.0 is taken up first (``legacy_looks``)."""
     legacy_looks.take_up(scene)
     report = LookOutcome()
-    candidates = scene_reader.scene_objects(scene) if objects is None else objects
+    candidates = scene_reader.drawn_objects(scene.objects if objects is None else objects)
     materials, lit = _collect(scene, candidates, report)
     if not materials:
-        raise LookError("Nothing to light: " + ("; ".join(report.skipped) or
-                                                "the scene has no objects with a surface"))
+        raise LookError("Nothing to light: " + ("; ".join(report.skipped) or (
+            "the scene has no objects with a surface" if objects is None
+            else "none of the given objects has a surface or draws one")))
     _note_other_scenes(scene, lit, report)
     earlier_materials, earlier = applied_objects(scene)
     materials += [m for m in earlier_materials if m not in materials]

@@ -3,6 +3,7 @@ which terms each light, material and the scene need (``node_groups/equation/mode
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import bpy
@@ -93,9 +94,15 @@ def light_features(light: bpy.types.Light, mode: str) -> LightFeatures:
 def scene_objects(scene: bpy.types.Scene) -> list[bpy.types.Object]:
     """The scene's objects and those it shows through instanced collections (recursively),
     each once."""
+    return drawn_objects(scene.objects)
+
+
+def drawn_objects(objects: Iterable[bpy.types.Object]) -> list[bpy.types.Object]:
+    """``objects`` and those they show through instanced collections (recursively), each
+    once."""
     found: dict[int, bpy.types.Object] = {}
     seen_collections: set[int] = set()
-    stack = list(scene.objects)
+    stack = list(objects)
     while stack:
         obj = stack.pop()
         if obj.as_pointer() in found:

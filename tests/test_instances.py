@@ -227,6 +227,21 @@ def test_an_empty_added_after_apply_gets_its_slot_at_the_rebuild(gl):
     _check_corners(gls, cube, "GOURAUD", empties)
 
 
+def test_apply_to_selected_instance_lights_what_it_draws(gl):
+    """An artist selects a collection-instance Empty and applies to the selection: the
+    objects it draws get the look, lit where each instance is."""
+    gls, cube, empties = _point_lit_scene()
+    for obj in bpy.data.objects:
+        obj.select_set(False)
+    empties["A"].select_set(True)
+    assert bpy.ops.gl_lighting.apply(selected_only=True) == {"FINISHED"}
+    assert gl.addon.vertex_shading.modifier(cube) is not None
+    _check_corners(gls, cube, "GOURAUD", empties)
+    with pytest.raises(gl.addon.look.LookError,
+                       match="none of the given objects has a surface or draws one"):
+        gl.addon.look.apply(gls.scene, [gls.scene.camera])
+
+
 def test_instances_reapply_render_without_the_addon_and_revert_exactly(gl, tmp_path):
     gls, cube, empties = _point_lit_scene()
     td.settle()
