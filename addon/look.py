@@ -495,7 +495,7 @@ def _note_other_scenes(scene: bpy.types.Scene, objects: list[bpy.types.Object],
     others_of: dict[int, list[str]] = {}  # Object.users_scene scans every scene per object
     for other in bpy.data.scenes:
         if other != scene:
-            for obj in other.objects:
+            for obj in scene_reader.scene_objects(other):  # its collection instances too
                 others_of.setdefault(obj.as_pointer(), []).append(f"'{other.name}'")
     elsewhere = []
     for obj in objects:

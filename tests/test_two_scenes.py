@@ -101,3 +101,17 @@ def test_an_object_in_both_scenes_is_named_when_applied(gl):
     notes = [w for w in report.warnings if "other scenes" in w]
     assert len(notes) == 1 and "'Sphere Scene' (also in 'B')" in notes[0], report.warnings
     assert "'Sphere B'" not in notes[0]
+
+
+def test_an_object_another_scene_draws_through_a_collection_instance_is_named(gl):
+    look = gl.addon.look
+    a, b, shared = _two_scenes()
+    kit = bpy.data.collections.new("Kit")
+    kit.objects.link(a.scene.objects["Sphere Scene"])
+    empty = bpy.data.objects.new("Kit in B", None)
+    empty.instance_type, empty.instance_collection = "COLLECTION", kit
+    b.scene.collection.objects.link(empty)
+    report = look.apply(a.scene)
+    notes = [w for w in report.warnings if "other scenes" in w]
+    assert len(notes) == 1 and "'Sphere Scene' (also in 'B')" in notes[0], report.warnings
+    assert "'Sphere B'" not in notes[0]
