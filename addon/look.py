@@ -208,6 +208,8 @@ def _ensure_values(scene: bpy.types.Scene, reading: scene_reader.SceneReading) -
     owners: list[tuple[bpy.types.ID, tuple[Parameter, ...]]] = [(scene, SCENE_PARAMETERS)]
     owners += [(source.object.data, LIGHT_PARAMETERS) for source in reading.sources]
     for id_, parameters in owners:
+        if id_.library is not None:  # nothing written here is saved (drive_gl_value)
+            continue
         created = [p.key for p in parameters if storage.ensure(id_, p)]
         if created:
             id_[CREATED] = sorted({*id_.get(CREATED, ()), *created})

@@ -72,9 +72,12 @@ def drive_gl_value(owner: bpy.types.bpy_struct, prop: str, index: int, id_: bpy.
     of a colour), clamped to its range as the scripting API clamps (a raw infinity
     saturates), times ``factor``. A raw value of another type would give a failing driver,
     which writes 0: the default is used instead (the reader reports it,
-    ``storage.problem``)."""
+    ``storage.problem``). So is it where a linked ID has no such property: one written here
+    would not be saved (the library's file holds the ID), and the reopened file's driver
+    would fail."""
     expression, variables = factor
-    if raw_problem(parameter, id_.get(parameter.key, parameter.default)):
+    missing_for_good = id_.library is not None and parameter.key not in id_
+    if missing_for_good or raw_problem(parameter, id_.get(parameter.key, parameter.default)):
         default = parameter.default
         value = default[component] if isinstance(default, tuple) and component is not None \
             else default

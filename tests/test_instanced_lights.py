@@ -344,3 +344,47 @@ def test_lights_drawn_by_vertex_instancing_are_named(gl):
     report = gl.addon.look.apply(gls.scene)
     named = [w for w in report.warnings if "instances light nothing" in w]
     assert len(named) == 1 and "'Spray'" in named[0], report.warnings
+
+
+def test_a_light_linked_from_a_library_renders_the_same_after_reopening(gl, tmp_path):
+    """The artist's asset: a collection holding a CLASSIC spot, linked from another file
+    and instanced. Its GL values left at their defaults have no property in the library,
+    and one written here would not be saved: the look equals the reference, adds nothing
+    to the linked light, and renders the same once the file is saved and reopened (as on
+    a farm)."""
+    gls = GLScene(32, 24)
+    gls.camera((0.0, -6.0, 1.0))
+    material = gls.material("Floor", diffuse=(0.7, 0.6, 0.5), specular=(0.5, 0.5, 0.5),
+                            shininess=20.0)
+    gls.plane("Floor", material, location=(0.0, 1.0, 0.0), rotation_deg=(90, 0, 0), size=3.0)
+    spot = gls.light("SPOT", (0.3, -1.5, 0.8), target=(0.0, 1.0, 0.0), cutoff_deg=50.0,
+                     spot_exponent=2.0, diffuse=(0.9, 0.8, 0.7), linear=0.3, name="Beam")
+    lamps = bpy.data.collections.new("Lamps")
+    lamps.objects.link(spot.obj)
+    library = tmp_path / "lamps.blend"
+    bpy.data.libraries.write(str(library), {lamps}, fake_user=True)
+    gls.lights.clear()  # the instance stands for it, placed below
+    bpy.data.objects.remove(spot.obj)
+    bpy.data.collections.remove(lamps)
+    bpy.data.lights.remove(bpy.data.lights["Beam"])
+    with bpy.data.libraries.load(str(library), link=True) as (_, linked):
+        linked.collections = ["Lamps"]
+    _instancer("Lamps", linked.collections[0], gls.scene.collection)
+    light = bpy.data.lights["Beam"]
+    assert light.library is not None
+    keys = set(light.keys())
+    gls.apply()
+    assert set(light.keys()) == keys
+    here = gls.render()
+    placed = [ref.light("SPOT", position=tuple(m[:3, 3]), axis=tuple(m[:3, 2]),
+                        spot_cutoff=spot.spot_cutoff, **spot.values)
+              for m in _instance_matrices(gls.scene, 1).values()]
+    assert len(placed) == 1
+    gls.compare(here, placed).assert_matches(min_pixels=100)
+    blend = tmp_path / "linked.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    bpy.ops.wm.open_mainfile(filepath=str(blend))
+    there = exact_render.render(bpy.context.scene, tmp_path / "there.exr")
+    np.testing.assert_array_equal(there.alpha, here.alpha)
+    assert np.abs(there.color - here.color).max() <= 1e-6
+
