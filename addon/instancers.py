@@ -132,8 +132,11 @@ def place(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object]) -> Placem
                 if not any(s in taken.get(obj, ()) for obj in drawn)]
         if not free:
             for obj in drawn:
-                placement.unplaced.setdefault(
-                    obj, f"drawn by more than {MAX_SLOTS} collection instances")
+                placement.unplaced.setdefault(obj, (
+                    f"drawn by more than {MAX_SLOTS} collection instances"
+                    if len(taken.get(obj, ())) == MAX_SLOTS else
+                    f"drawn by the instance '{empty.name}' with objects whose instances "
+                    f"hold all {MAX_SLOTS} slots"))
             continue
         placement.tags[pointer] = (empty, free[0])
         for obj, chains in drawn.items():

@@ -295,6 +295,30 @@ def test_more_instances_than_slots_are_lit_per_pixel(gl):
     assert error.max() <= PIXEL_TOLERANCE
 
 
+def test_an_object_drawn_once_with_one_that_holds_every_slot_is_named_so(gl):
+    """'Shared' is drawn by SLOTS Empties and, with 'Once', by one more: that Empty finds
+    no slot free, and the message says why for each (not 'more than SLOTS' for 'Once')."""
+    gls = _scene(32, 24)
+    gls.scene.gl_lighting.shading = "FLAT"
+    gls.light("SUN", toward=(0.4, -0.8, 0.6))
+    material = gls.material("Cube")
+    kit, pair = bpy.data.collections.new("Kit"), bpy.data.collections.new("Pair")
+    shared = _cube("Shared", material, kit)
+    pair.objects.link(shared)
+    _cube("Once", material, pair)
+    for i in range(SLOTS):
+        _empty(f"E{i}", kit, gls.scene.collection, (1.6 * i, 0.0, 0.0), (0.0, 0.0, 0.0),
+               (1.0, 1.0, 1.0))
+    _empty("Last", pair, gls.scene.collection, (0.0, 3.0, 0.0), (0.0, 0.0, 0.0),
+           (1.0, 1.0, 1.0))
+    report = gl.addon.look.apply(gls.scene)
+    notes = [w for w in report.warnings if "per pixel" in w]
+    assert len(notes) == 1, notes
+    assert f"'Shared' (drawn by more than {SLOTS} collection instances)" in notes[0]
+    assert (f"'Once' (drawn by the instance 'Last' with objects whose instances hold all "
+            f"{SLOTS} slots)") in notes[0]
+
+
 def test_an_object_one_empty_draws_twice_is_lit_per_pixel(gl):
     """Through two nested Empties one top-level Empty draws the cube twice: the instancer's
     tag cannot tell the two apart."""
