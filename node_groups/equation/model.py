@@ -234,11 +234,17 @@ def finished(scene: SceneFeatures, color: Expr) -> Expr:
 
 
 def material_color(scene: SceneFeatures, material: MaterialFeatures,
-                   surface: Surface | None = None, prefix: str = "m") -> Expr:
+                   surface: Surface | None = None, prefix: str = "m",
+                   light_sum: Expr | None = None) -> Expr:
     """The lit colour of one material (§2.12.1). Material inputs are named
-    ``<prefix>_<field>``, so several materials can share one graph."""
+    ``<prefix>_<field>``, so several materials can share one graph. ``light_sum`` stands
+    for Σ light_term of ``scene.lights`` where a backend sums the lights itself (numpy
+    evaluates the lights of one kind at once)."""
     surface = surface or Surface()
     color = base_color(scene, material, prefix)
-    for i, light in enumerate(scene.lights):
-        color = color + light_term(i, light, material, scene, surface, prefix)
+    if light_sum is not None:
+        color = color + light_sum
+    else:
+        for i, light in enumerate(scene.lights):
+            color = color + light_term(i, light, material, scene, surface, prefix)
     return finished(scene, color)

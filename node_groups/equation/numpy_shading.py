@@ -2,7 +2,8 @@
 bake path of GOURAUD/FLAT shading, built from the same expression graph as the node trees.
 
 :func:`shade` evaluates :func:`model.material_color` itself, so every term the model has is
-here too; points are processed in cache-sized chunks.
+here too, with the lights of one kind evaluated together; points are processed in
+cache-sized chunks.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, DTypeLike
 
 from . import model
-from .expr import VECTOR, input_, normalize
+from .expr import VECTOR, Expr, input_, normalize
 from .numpy_backend import evaluate
 
 CHUNK = 16384
@@ -80,20 +81,46 @@ def shade(positions: np.ndarray, normals: np.ndarray, lights: Sequence[Light],
           eye: ArrayLike = (0.0, 0.0, 0.0), view_axis: ArrayLike = (0.0, 0.0, 1.0),
           dtype: DTypeLike = np.float32, chunk: int = CHUNK) -> np.ndarray:
     """Lit colours (N, 3) of points: :func:`model.material_color` evaluated on them (normals
-    of any length; zero: unlit).
+    of any length; zero: unlit), its light sum evaluated by :func:`_light_batches`.
 
     ``scene.lights`` is ignored: ``lights`` says what to build. ``material_values`` maps
     material field names (``diffuse``, ...) to values."""
     positions = np.asarray(positions, dtype=dtype)
     normals = _unit(np.asarray(normals, dtype=dtype).reshape(-1, 3))
     scene = replace(scene, lights=tuple(light.features for light in lights))
-    graph = model.material_color(scene, material, _surface(scene))
+    graph = model.material_color(scene, material, _surface(scene),
+                                 light_sum=input_("light_sum", VECTOR))
+    batches = _light_batches(lights, material, scene, dtype)
     env: dict[str, ArrayLike] = {f"m_{k}": v for k, v in material_values.items()}
-    env |= {f"L{i}_{k}": v for i, light in enumerate(lights) for k, v in light.values.items()}
     env |= dict(eye=eye, view_axis=view_axis, global_ambient=global_ambient)
     out = np.empty_like(positions)
     for start in range(0, len(positions), chunk):
         p, n = positions[start:start + chunk], normals[start:start + chunk]
-        (color,) = evaluate([graph], env | {"position": p, "normal": n}, dtype)
+        here = env | {"position": p, "normal": n}
+        light_sum = np.zeros_like(p)
+        for term, stacked in batches:
+            light_sum += evaluate([term], here | stacked, dtype)[0].sum(axis=0)
+        (color,) = evaluate([graph], here | {"light_sum": light_sum}, dtype)
         out[start:start + chunk] = np.broadcast_to(color, p.shape)
     return out
+
+
+def _light_batches(lights: Sequence[Light], material: model.MaterialFeatures,
+                   scene: model.SceneFeatures, dtype: DTypeLike
+                   ) -> list[tuple[Expr, dict[str, np.ndarray]]]:
+    """One :func:`model.light_term` graph per kind of light, with the values of every light
+    of that kind stacked along a leading axis, so one evaluation computes them all (numpy's
+    cost is per operation: 8 lights of 3 kinds take 3 passes, not 8)."""
+    kinds: dict[model.LightFeatures, list[Light]] = {}
+    for light in lights:
+        kinds.setdefault(light.features, []).append(light)
+    batches = []
+    for features, members in kinds.items():
+        term = model.light_term(0, features, material, scene, _surface(scene))
+        stacked = {}
+        for name in features.fields():
+            values = np.stack([np.asarray(m.values[name], dtype=dtype) for m in members])
+            # (L, 1, 3) for vectors, (L, 1) for floats: broadcast against (chunk, 3) points.
+            stacked[f"L0_{name}"] = values[:, None, :] if values.ndim == 2 else values[:, None]
+        batches.append((term, stacked))
+    return batches
