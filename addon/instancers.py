@@ -149,12 +149,14 @@ def place(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object]) -> Placem
     return placement
 
 
-def tag(scene: bpy.types.Scene, placement: Placement) -> None:
-    """Each Empty carries its slot; the scene's other objects carry none."""
+def tag(scene: bpy.types.Scene, placement: Placement, keep: set[int]) -> None:
+    """Each Empty carries its slot; the scene's other objects carry none, but for those of
+    ``keep`` (shown by another applied scene, which may have tagged them)."""
     for empty in scene.objects:
         slot = placement.tags.get(empty.as_pointer())
         if slot is None:
-            empty.pop(TAG, None)
+            if empty.as_pointer() not in keep:
+                empty.pop(TAG, None)
         elif empty.get(TAG) != float(slot[1]):
             empty[TAG] = float(slot[1])
 

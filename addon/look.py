@@ -437,7 +437,8 @@ class Build:
             while self.step():
                 pass
             _ensure_values(self.scene, self.reading)
-            instancers.tag(self.scene, self.placement)
+            instancers.tag(self.scene, self.placement,
+                           _shown_by_other_applied_scenes(self.scene))
             for material, model, vertex in self.material_groups:
                 material_tree.apply(material, self.scene, model, vertex,
                                     material.name_full in self.shared)
@@ -589,10 +590,15 @@ def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> LookOutcome:
     return report
 
 
+def _shown_by_other_applied_scenes(scene: bpy.types.Scene) -> set[int]:
+    """The objects another applied scene has: their slot tags are that scene's too."""
+    return {o.as_pointer() for other in bpy.data.scenes
+            if other != scene and other.gl_lighting.is_applied for o in other.objects}
+
+
 def _untag_instancers(scene: bpy.types.Scene) -> None:
     """The slot tags of every Empty no other applied scene shows."""
-    kept = {o.as_pointer() for other in bpy.data.scenes
-            if other != scene and other.gl_lighting.is_applied for o in other.objects}
+    kept = _shown_by_other_applied_scenes(scene)
     instancers.untag(o for o in bpy.data.objects if instancers.TAG in o
                      and o.library is None and o.as_pointer() not in kept)
 

@@ -242,6 +242,31 @@ def test_apply_to_selected_instance_lights_what_it_draws(gl):
         gl.addon.look.apply(gls.scene, [gls.scene.camera])
 
 
+def test_applying_a_scene_that_shares_the_instance_keeps_its_slot(gl):
+    """Empty 'A' is in a 'Set' collection linked into a second scene, which the artist
+    applies after the first: the cube is the first scene's (its material says so), so the
+    second leaves A's slot alone and the first still shows A's colours; each Revert then
+    leaves no slot behind."""
+    gls, cube, empties = _point_lit_scene()
+    first = gls.scene
+    shared = bpy.data.collections.new("Set")
+    first.collection.children.link(shared)
+    first.collection.objects.unlink(empties["A"])
+    shared.objects.link(empties["A"])
+    second = bpy.data.scenes.new("Second")
+    second.collection.children.link(shared)
+    second.gl_lighting.shading = "GOURAUD"
+    _cube("Own", gls.material("Own"), second.collection)
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    bpy.context.window.scene = second
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    bpy.context.window.scene = first
+    _check_corners(gls, cube, "GOURAUD", empties)
+    for scene in (first, second):
+        gl.addon.look.revert(scene)
+    assert not [o.name for o in bpy.data.objects if TAG in o]
+
+
 def test_instances_reapply_render_without_the_addon_and_revert_exactly(gl, tmp_path):
     gls, cube, empties = _point_lit_scene()
     td.settle()
