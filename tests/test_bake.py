@@ -17,6 +17,7 @@ from test_shading_modes import (
     _colors,
     _corner_data,
     _expected,
+    _face_data,
     _light,
     _link,
     _material,
@@ -72,11 +73,8 @@ def test_flat_corners_take_their_face_colour_lit_at_its_centre(gl):
     obj, cam, lights, materials, scene_ref = _scene("FLAT")
     assert bpy.ops.gl_lighting.bake(name="Flat") == {"FINISHED"}
     mesh = obj.data
-    vertices = np.array([v.co for v in mesh.vertices])
-    centres = np.array([vertices[list(p.vertices)].mean(axis=0) for p in mesh.polygons])
-    normals = np.array([p.normal for p in mesh.polygons])
-    material_index = np.array([p.material_index for p in mesh.polygons])
-    points, normals = _world(obj, centres, normals)
+    points, normals, material_index = _face_data(mesh)
+    points, normals = _world(obj, points, normals)
     faces = _expected(points, normals, material_index, False, cam, lights, materials,
                       scene_ref)
     expected = np.repeat(faces, [p.loop_total for p in mesh.polygons], axis=0)

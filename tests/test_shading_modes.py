@@ -124,6 +124,15 @@ def _world(obj, points, normals):
     return world_points, world_normals
 
 
+def _face_data(mesh):
+    """Face centres (the mean of the face's vertices), face normals and material indices."""
+    vertices = np.array([v.co for v in mesh.vertices])
+    centres = np.array([vertices[list(p.vertices)].mean(axis=0) for p in mesh.polygons])
+    normals = np.array([p.normal for p in mesh.polygons])
+    material_index = np.array([p.material_index for p in mesh.polygons])
+    return centres, normals, material_index
+
+
 def _corner_data(mesh):
     vertices = np.array([v.co for v in mesh.vertices])
     corner_vert = np.array([loop.vertex_index for loop in mesh.loops])
@@ -161,11 +170,8 @@ def test_flat_face_colors_equal_reference_at_face_centres(gl):
     obj, cam, lights, materials, scene_ref = _scene("FLAT")
     mesh = _evaluated_mesh(obj)
     assert mesh.attributes["gl_lighting_color"].domain == "FACE"
-    vertices = np.array([v.co for v in mesh.vertices])
-    centres = np.array([vertices[list(p.vertices)].mean(axis=0) for p in mesh.polygons])
-    normals = np.array([p.normal for p in mesh.polygons])
-    material_index = np.array([p.material_index for p in mesh.polygons])
-    points, normals = _world(obj, centres, normals)
+    points, normals, material_index = _face_data(mesh)
+    points, normals = _world(obj, points, normals)
     expected = _expected(points, normals, material_index, False, cam, lights, materials,
                          scene_ref)
     assert np.abs(_colors(mesh, "gl_lighting_color") - expected).max() <= TOLERANCE
