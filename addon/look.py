@@ -448,6 +448,7 @@ class Build:
                     vertex_shading.remove_modifier(obj)
                 else:
                     vertex_shading.ensure_modifier(obj, group)
+            _take_off_undrawn(self.scene)
         except BaseException:
             group_sockets.abandon_rebuilds()
             raise
@@ -533,11 +534,28 @@ def applied_materials(scene: bpy.types.Scene) -> list[bpy.types.Material]:
 
 def update(scene: bpy.types.Scene) -> LookOutcome:
     """Rebuild the GL trees of the scene's applied materials in place (lights or features
-    changed)."""
+    changed, objects no longer drawn)."""
     materials, objects = applied_objects(scene)
-    if not materials:
-        return LookOutcome()
-    return stepped.run(Build(scene, materials, objects, LookOutcome()))
+    if materials:
+        return stepped.run(Build(scene, materials, objects, LookOutcome()))
+    _take_off_undrawn(scene)
+    instancers.tag(scene, instancers.Placement(), _shown_by_other_applied_scenes(scene))
+    remove_unused_groups()
+    return LookOutcome()
+
+
+def _take_off_undrawn(scene: bpy.types.Scene) -> None:
+    """Objects neither ``scene`` nor another applied scene draws any more (their collection
+    deleted, or unlinked from the Empties) lose what holds only where they were drawn: the
+    Flat/Gouraud modifier, whose drivers read the instances that drew them, and a slot tag.
+    Their flag and materials stay, so drawn again they get the look back at the next
+    update; Revert takes those (``_left_behind``)."""
+    drawn = {o.as_pointer() for s in bpy.data.scenes if s == scene or s.gl_lighting.is_applied
+             for o in scene_reader.scene_objects(s)}
+    for obj in bpy.data.objects:
+        if obj.library is None and obj.as_pointer() not in drawn:
+            vertex_shading.remove_modifier(obj)
+            obj.pop(instancers.TAG, None)
 
 
 def _left_behind(scene: bpy.types.Scene) -> tuple[list[bpy.types.Material],
