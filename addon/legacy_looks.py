@@ -21,6 +21,8 @@ user's modifier called "GL Lighting" and a user's group under these names are ne
 from __future__ import annotations
 
 import secrets
+from dataclasses import dataclass, field
+from typing import Any
 
 import bpy
 
@@ -47,6 +49,31 @@ _NODE_TYPES = {ROLE_GROUP: "ShaderNodeGroup", ROLE_EMISSION: "ShaderNodeEmission
 _MATERIAL_GROUPS = (MODEL_PREFIX, ATTRIBUTE_PREFIX)  # what 0.1.0's group node held
 _GROUPS = (MODEL_PREFIX, LIGHT_PREFIX, SCENE_PREFIX, VERTEX_PREFIX, OBJECT_PREFIX,
            ATTRIBUTE_PREFIX)  # every group name 0.1.0 made
+
+
+_ABSENT = object()
+
+
+@dataclass
+class TakeUp:
+    """What a take-up wrote, each custom property with the value it had, so that
+    :meth:`undo` puts the file back as it was (an Apply cancelled before it wrote)."""
+
+    written: list[tuple[Any, str, Any]] = field(default_factory=list)  # (owner, key, before)
+
+    def set(self, owner: Any, key: str, value: Any) -> None:
+        before = owner.get(key, _ABSENT)
+        if before is _ABSENT or before != value:
+            self.written.append((owner, key, before))
+            owner[key] = value
+
+    def undo(self) -> None:
+        for owner, key, before in reversed(self.written):
+            if before is _ABSENT:
+                del owner[key]
+            else:
+                owner[key] = before
+        self.written.clear()
 
 
 def _fed_by(socket: bpy.types.NodeSocket, node: bpy.types.Node) -> bool:
@@ -78,26 +105,25 @@ def _nodes(material: bpy.types.Material) -> list[bpy.types.Node] | None:
     return [group, emission, output] if chained else None
 
 
-def _mark_groups(tree: bpy.types.NodeTree | None) -> None:
+def _mark_groups(tree: bpy.types.NodeTree | None, taken: TakeUp) -> None:
     """Mark ``tree`` and the groups under 0.1.0's names inside it as generated."""
     if tree is None or tree.library is not None or not tree.name.startswith(_GROUPS):
         return
-    tree[GENERATED_KEY] = GENERATED_MARK
+    taken.set(tree, GENERATED_KEY, GENERATED_MARK)
     for node in tree.nodes:
         if getattr(node, "node_tree", None) is not None:
-            _mark_groups(node.node_tree)
+            _mark_groups(node.node_tree, taken)
 
 
-def _take_up_material(material: bpy.types.Material) -> bool:
+def _take_up_material(material: bpy.types.Material, taken: TakeUp) -> bool:
     nodes = _nodes(material)
     if nodes is None:
         return False
     token = secrets.token_hex(8)
     for node in nodes:
-        node[TOKEN] = token
-    record = material[BACKUP]
-    record["token"] = token
-    _mark_groups(nodes[0].node_tree)
+        taken.set(node, TOKEN, token)
+    taken.set(material[BACKUP], "token", token)
+    _mark_groups(nodes[0].node_tree, taken)
     return True
 
 
@@ -108,27 +134,31 @@ def _legacy_modifier(obj: bpy.types.Object) -> bpy.types.Modifier | None:
     return found[0] if len(found) == 1 else None
 
 
-def take_up(scene: bpy.types.Scene) -> None:
+def take_up(scene: bpy.types.Scene) -> TakeUp:
     """Take up every 0.1.0 look of the file, and give each applied scene (``scene`` first)
     the materials and objects of it that its objects show: a scene left without them would
     have its look reverted by another scene's Revert as left behind. A material whose 0.1.0
-    nodes were edited since stays as it is (``material_tree.check_editable`` says so)."""
+    nodes were edited since stays as it is (``material_tree.check_editable`` says so).
+    Returns what it wrote, to undo."""
+    written = TakeUp()
     taken = {m.as_pointer() for m in bpy.data.materials
-             if m.library is None and is_legacy(m) and _take_up_material(m)}
+             if m.library is None and is_legacy(m) and _take_up_material(m, written)}
     modified = set()
     for obj in bpy.data.objects:
         modifier = _legacy_modifier(obj) if obj.library is None \
             and vertex_shading.RECORD not in obj else None
         if modifier is not None:
-            obj[vertex_shading.RECORD] = modifier.persistent_uid
-            _mark_groups(modifier.node_group)
+            written.set(obj, vertex_shading.RECORD, modifier.persistent_uid)
+            _mark_groups(modifier.node_group, written)
             modified.add(obj.as_pointer())
     for applied in sorted(bpy.data.scenes, key=lambda s: s != scene):
         if applied.gl_lighting.is_applied:
-            _give(applied, taken, modified)
+            _give(applied, taken, modified, written)
+    return written
 
 
-def _give(scene: bpy.types.Scene, taken: set[int], modified: set[int]) -> None:
+def _give(scene: bpy.types.Scene, taken: set[int], modified: set[int], written: TakeUp
+          ) -> None:
     """The scene owns the taken-up materials its objects show (unless another scene took
     them first); those objects, and the ones with a taken-up modifier, get the flag."""
     for obj in scene_reader.scene_objects(scene):
@@ -136,6 +166,6 @@ def _give(scene: bpy.types.Scene, taken: set[int], modified: set[int]) -> None:
                  if slot.material is not None and slot.material.as_pointer() in taken
                  and slot.material.get(OWNER, scene) == scene]
         for material in shown:
-            material[OWNER] = scene
+            written.set(material, OWNER, scene)
         if shown or obj.as_pointer() in modified:
-            obj[OBJECT_FLAG] = 1.0
+            written.set(obj, OBJECT_FLAG, 1.0)

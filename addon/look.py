@@ -297,15 +297,17 @@ class Build:
     each :meth:`step` builds the groups of one material or object, into new groups or fresh
     copies of the groups in use (``group_sockets.ensure_group``), so nothing the file shows
     changes; :meth:`write` puts them into the materials and modifiers; :meth:`cancel` removes
-    what the steps built. Refused (LookError, nothing changed) when one of the user's groups
+    what the steps built, and takes back ``taken_up`` (the take-up of a 0.1.0 look this
+    pass needed). Refused (LookError, nothing changed) when one of the user's groups
     carries one of our names."""
 
     def __init__(self, scene: bpy.types.Scene, materials: list[bpy.types.Material],
                  objects: list[bpy.types.Object], report: LookOutcome,
-                 applying: bool = False) -> None:
+                 applying: bool = False, taken_up: legacy_looks.TakeUp | None = None) -> None:
         _refuse_foreign_groups()
         self.scene, self.materials, self.objects, self.report = scene, materials, objects, report
         self.applying = applying  # write also marks the scene applied
+        self.taken_up = taken_up
         self._before = {tree.as_pointer() for tree in bpy.data.node_groups}
         self.reading = reading = scene_reader.read_scene(scene)
         report.warnings += reading.warnings + unreadable_values(scene, reading, materials)
@@ -425,11 +427,14 @@ class Build:
         self.object_groups.append((obj, self.cache[key]))
 
     def cancel(self) -> None:
-        """Remove every group the steps made: the fresh copies and the new ones."""
+        """Remove every group the steps made (the fresh copies and the new ones), then undo
+        the take-up (which marked 0.1.0's groups generated)."""
         group_sockets.abandon_rebuilds()
         bpy.data.batch_remove([tree for tree in bpy.data.node_groups
                                if tree.as_pointer() not in self._before
                                and group_sockets.is_generated(tree)])
+        if self.taken_up is not None:
+            self.taken_up.undo()
 
     def write(self) -> LookOutcome:
         """Build what is left, then give the materials and objects their groups."""
@@ -467,22 +472,27 @@ def start_apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | No
     """The pass that gives the objects (default: every object of the scene; a collection
     instance: the objects it draws) the GL look; objects that have it already keep it
     (Apply to Selected adds to them). A look of GL
-    Lighting 0.1.0 is taken up first (``legacy_looks``)."""
-    legacy_looks.take_up(scene)
-    report = LookOutcome()
-    candidates = scene_reader.drawn_objects(scene.objects if objects is None else objects)
-    materials, lit = _collect(scene, candidates, report)
-    if not materials:
-        raise LookError("Nothing to light: " + ("; ".join(report.skipped) or (
-            "the scene has no objects with a surface" if objects is None
-            else "none of the given objects has a surface or draws one")))
-    _note_other_scenes(scene, lit, report)
-    earlier_materials, earlier = applied_objects(scene)
-    materials += [m for m in earlier_materials if m not in materials]
-    lit_pointers = {o.as_pointer() for o in lit}
-    return Build(scene, materials,
-                 lit + [o for o in earlier if o.as_pointer() not in lit_pointers], report,
-                 applying=True)
+    Lighting 0.1.0 is taken up first (``legacy_looks``), and taken back if the pass is
+    refused or cancelled."""
+    taken_up = legacy_looks.take_up(scene)
+    try:
+        report = LookOutcome()
+        candidates = scene_reader.drawn_objects(scene.objects if objects is None else objects)
+        materials, lit = _collect(scene, candidates, report)
+        if not materials:
+            raise LookError("Nothing to light: " + ("; ".join(report.skipped) or (
+                "the scene has no objects with a surface" if objects is None
+                else "none of the given objects has a surface or draws one")))
+        _note_other_scenes(scene, lit, report)
+        earlier_materials, earlier = applied_objects(scene)
+        materials += [m for m in earlier_materials if m not in materials]
+        lit_pointers = {o.as_pointer() for o in lit}
+        return Build(scene, materials,
+                     lit + [o for o in earlier if o.as_pointer() not in lit_pointers], report,
+                     applying=True, taken_up=taken_up)
+    except BaseException:
+        taken_up.undo()
+        raise
 
 
 def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None,

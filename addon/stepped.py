@@ -39,6 +39,15 @@ class Job(Protocol[Written]):
     def cancel(self) -> None: ...  # drop what the steps made
 
 
+# The jobs of the modal operators running now: the live sync (``sync``) waits until they
+# end, for nothing may change under a job that a cancel must take back.
+_modal_jobs: list[Job[Any]] = []
+
+
+def modal_job_running() -> bool:
+    return bool(_modal_jobs)
+
+
 def run(job: Job[Result], progress: Progress | None = None) -> Result:
     """Run every step of ``job`` and write it. ``progress`` is called before each step and
     once at the end; whatever it (or a step) raises, Ctrl-C included, cancels the job."""
@@ -105,15 +114,20 @@ class SteppedOperator:
         if bpy.app.background or context.window is None:
             return self.execute(context)
         try:
-            self._job = self._job_for(context)
+            job = self._job_for(context)
         except self.refused as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
+        self._begin(context, job)
         wm = context.window_manager
-        wm.progress_begin(0, max(self._job.total, 1))
         self._timer = wm.event_timer_add(0.01, window=context.window)
         wm.modal_handler_add(self)
         return {"RUNNING_MODAL"}
+
+    def _begin(self, context: bpy.types.Context, job: Job[Any]) -> None:
+        self._job = job
+        _modal_jobs.append(job)
+        context.window_manager.progress_begin(0, max(job.total, 1))
 
     def modal(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
         job = self._job
@@ -151,4 +165,6 @@ class SteppedOperator:
             wm.event_timer_remove(self._timer)
             self._timer = None
         wm.progress_end()
+        if self._job in _modal_jobs:
+            _modal_jobs.remove(self._job)
         self._job = None

@@ -15,7 +15,7 @@ import sys
 import bpy
 from bpy.app.handlers import persistent
 
-from . import culling, look, scene_reader
+from . import culling, look, scene_reader, stepped
 
 _signatures: dict[int, object] = {}
 _failures: dict[int, str] = {}  # the last rebuild that failed, per scene, until one succeeds
@@ -103,7 +103,7 @@ def values_changed(id_: bpy.types.ID) -> None:
 
 @persistent
 def _on_depsgraph_update(scene: bpy.types.Scene, depsgraph: bpy.types.Depsgraph) -> None:
-    if _busy or not scene.gl_lighting.is_applied:
+    if _busy or stepped.modal_job_running() or not scene.gl_lighting.is_applied:
         return
     scene = scene.original if scene.is_evaluated else scene
     moves_matter = None  # whether a move can change culling: found out only when needed

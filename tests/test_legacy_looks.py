@@ -22,6 +22,7 @@ from pathlib import Path
 import bpy
 import pytest
 import tree_dump as td
+from test_long_apply import FakeModal, run_modal
 
 V010_COMMIT = "9c9b98e"  # 0.1.0: the last commit before per-object looks and tokens
 TESTS = Path(__file__).resolve().parent
@@ -167,3 +168,31 @@ def test_reverting_one_scene_of_a_v010_file_keeps_the_other_scenes_look(gl, v010
     assert all(gl.addon.vertex_shading.modifier(o) is not None for o in shaded)
     gl.addon.look.revert(gouraud)
     td.assert_same(before, _dump(), "after reverting each scene")
+
+
+def test_a_cancelled_apply_leaves_a_v010_file_as_it_was(gl, v010_file, monkeypatch):
+    """Apply takes the 0.1.0 look up before its first step; Esc after a step (the event loop
+    evaluating between ticks) and Ctrl-C in a script take the take-up back too."""
+    blend, _ = v010_file
+    bpy.ops.wm.open_mainfile(filepath=str(blend))
+    # 0.1.0 saved before the drivers ran: run them all, each scene's while it is shown.
+    for scene in bpy.data.scenes:
+        bpy.context.window.scene = scene
+        for id_ in [*bpy.data.node_groups, *bpy.data.materials]:
+            id_.update_tag()
+        td.settle()
+    opened = _dump()
+    monkeypatch.setattr(gl.addon.stepped, "TICK_SECONDS", 0.0)  # one step per tick
+
+    def interrupt(done: int, total: int, name: str) -> None:
+        if done == 1:
+            raise KeyboardInterrupt
+
+    for scene in bpy.data.scenes:
+        bpy.context.window.scene = scene
+        operator = FakeModal(gl, scene)
+        assert run_modal(operator, esc_after=2)[-1] == {"CANCELLED"}
+        td.assert_same(opened, _dump(), f"the 0.1.0 file after Esc in '{scene.name}'")
+        with pytest.raises(KeyboardInterrupt):
+            gl.addon.look.apply(scene, progress=interrupt)
+        td.assert_same(opened, _dump(), f"the 0.1.0 file after Ctrl-C in '{scene.name}'")

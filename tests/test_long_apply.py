@@ -17,15 +17,16 @@ pytestmark = pytest.mark.blender
 
 
 class FakeModal:
-    """GL_LIGHTING_OT_apply's modal methods on a plain object, with its job started."""
+    """GL_LIGHTING_OT_apply's modal methods on a plain object, with its job started as
+    ``invoke`` starts it."""
 
     def __init__(self, gl, scene: bpy.types.Scene) -> None:
         cls = bpy.types.GL_LIGHTING_OT_apply
         self._timer, self.what = None, cls.what
-        self._job = gl.addon.look.start_apply(scene)
         self.reports: list[tuple[set, str]] = []
-        for name in ("modal", "cancel", "_stop", "_finish"):
+        for name in ("modal", "cancel", "_begin", "_stop", "_finish"):
             setattr(self, name, getattr(cls, name).__get__(self))
+        self._begin(bpy.context, gl.addon.look.start_apply(scene))
 
     def report(self, kind: set, text: str) -> None:
         self.reports.append((kind, text))
@@ -50,11 +51,14 @@ def _scene(lights: int = 3) -> bpy.types.Scene:
     return scene
 
 
-def _run_modal(operator: FakeModal, esc_after: int | None) -> list[set[str]]:
+def run_modal(operator: FakeModal, esc_after: int | None) -> list[set[str]]:
+    """Tick the operator until it ends (Esc at tick ``esc_after``), evaluating the
+    depsgraph between ticks as Blender's event loop does (its update handlers run)."""
     context = SimpleNamespace(window_manager=bpy.context.window_manager,
                               scene=bpy.context.scene)
     results, ticks = [], 0
     while not results or results[-1] == {"RUNNING_MODAL"}:
+        td.settle()
         event = "ESC" if ticks == esc_after else "TIMER"
         results.append(operator.modal(context, SimpleNamespace(type=event, value="PRESS")))
         ticks += 1
@@ -74,14 +78,14 @@ def test_esc_leaves_the_file_as_it_was(gl, monkeypatch, reapply):
     job = operator._job
     steps = job.total
     assert steps == 6  # two materials, four objects
-    results = _run_modal(operator, esc_after=steps - 1)  # the last object's step is left
+    results = run_modal(operator, esc_after=steps - 1)  # the last object's step is left
     assert results[-1] == {"CANCELLED"} and job.done == steps - 1
     assert any("cancelled" in text for _, text in operator.reports)
     assert operator._job is None
     td.assert_same(before, _snapshot(), "the file after Esc")
     # The steps had built groups (so the cancel took something away): run to the end.
     operator = FakeModal(gl, scene)
-    assert _run_modal(operator, esc_after=None)[-1] == {"FINISHED"}
+    assert run_modal(operator, esc_after=None)[-1] == {"FINISHED"}
     assert td.diff(before["file"], _snapshot()["file"])
 
 
