@@ -172,7 +172,7 @@ def test_reverting_one_scene_of_a_v010_file_keeps_the_other_scenes_look(gl, v010
 
 def test_a_cancelled_apply_leaves_a_v010_file_as_it_was(gl, v010_file, monkeypatch):
     """Apply takes the 0.1.0 look up before its first step; Esc after a step (the event loop
-    evaluating between ticks) and Ctrl-C in a script take the take-up back too."""
+    evaluating between ticks), Ctrl-C in a script and a refused Apply take it back too."""
     blend, _ = v010_file
     bpy.ops.wm.open_mainfile(filepath=str(blend))
     # 0.1.0 saved before the drivers ran: run them all, each scene's while it is shown.
@@ -196,3 +196,6 @@ def test_a_cancelled_apply_leaves_a_v010_file_as_it_was(gl, v010_file, monkeypat
         with pytest.raises(KeyboardInterrupt):
             gl.addon.look.apply(scene, progress=interrupt)
         td.assert_same(opened, _dump(), f"the 0.1.0 file after Ctrl-C in '{scene.name}'")
+        with pytest.raises(gl.addon.look.LookError, match="Nothing to light"):
+            gl.addon.look.apply(scene, [])  # refused after the take-up
+        td.assert_same(opened, _dump(), f"the 0.1.0 file after a refusal in '{scene.name}'")
