@@ -212,6 +212,10 @@ class Bake:
     def next_name(self) -> str:
         return self.objects[self.done].name if self.done < self.total else ""
 
+    @property
+    def share_done(self) -> float:
+        return self.done / max(self.total, 1)
+
     def step(self) -> bool:
         """Compute the next object; False once every object is computed."""
         if self.done == self.total:

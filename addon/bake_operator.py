@@ -58,8 +58,8 @@ class GL_LIGHTING_OT_bake(stepped.SteppedOperator, bpy.types.Operator):
 
     def execute(self, context: bpy.types.Context) -> set[str]:
         try:
-            report = bake.bake(context.scene, progress=stepped.progress_reporter(
-                context, "GL bake"), **self._options(context))
+            job = self._job_for(context)
+            report = stepped.run(job, stepped.progress_reporter(context, "GL bake", job))
         except bake.BakeError as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}

@@ -52,6 +52,12 @@ class LookError(Exception):
     """The GL look cannot be applied as asked; nothing was changed."""
 
 
+# The progress bar's weights of Apply's steps, in units of one light's nodes in a group:
+# building a model group or vertex model costs about 3 ms per light and 10 to 20 ms besides
+# (measured at 8 and 32 lights), a step whose groups are built already about 0.01 ms.
+GROUP_WEIGHT = 5.0
+STEP_WEIGHT = 0.005
+
 # Lights one material may hold with term passes on and still fit Cycles' SVM stack, measured
 # with every term on (tests/test_term_passes.py): 32 fit, 40 do not. Without passes 128 fit.
 TERM_PASS_LIGHTS = 32
@@ -337,10 +343,44 @@ class Build:
                                          bpy.types.NodeTree | None]] = []
         self.object_groups: list[tuple[bpy.types.Object, bpy.types.NodeTree | None]] = []
         self.done = 0
+        # Each object's shading and, lit per vertex or face, its slots' features.
+        self.object_plans = [(shading, [] if shading == "PHONG" else self._slot_features(o))
+                             for o in objects for shading in [self.shadings[o.name_full]]]
+        self.weights = self._step_weights()
+        self._work, self._work_done = sum(self.weights), 0.0
 
     @property
     def total(self) -> int:
         return len(self.materials) + len(self.objects)
+
+    @property
+    def share_done(self) -> float:
+        return self._work_done / self._work if self._work else 1.0
+
+    def _step_weights(self) -> list[float]:
+        """Each step's work, in units of one light's nodes: a step that builds a model group
+        or vertex model no earlier step built weighs its lights, any other next to nothing
+        (the steps' caches hit)."""
+        built: set[object] = set()
+        lights = len(self.reading.sources)
+
+        def first(key: object, group_lights: int) -> float:
+            if key in built:
+                return 0.0
+            built.add(key)
+            return GROUP_WEIGHT + group_lights
+
+        weights = []
+        for material in self.materials:
+            weight = STEP_WEIGHT
+            if "PHONG" in self._modes(material):
+                key = self.planned[material.name_full]
+                weight += first(("model", key), lights - len(key[1]))
+            weights.append(weight)
+        weights += [STEP_WEIGHT + sum(first(("vertex", features, shading), lights)
+                                      for _, features in slots) if slots else STEP_WEIGHT
+                    for shading, slots in self.object_plans]
+        return weights
 
     @property
     def next_name(self) -> str:
@@ -358,12 +398,25 @@ class Build:
         if self.done < len(self.materials):
             self._material_step(self.materials[self.done])
         else:
-            self._object_step(self.objects[self.done - len(self.materials)])
+            index = self.done - len(self.materials)
+            self._object_step(self.objects[index], *self.object_plans[index])
+        self._work_done += self.weights[self.done]
         self.done += 1
         return self.done < self.total
 
+    def _modes(self, material: bpy.types.Material) -> set[str]:
+        return {self.shadings[o.name_full] for o in self.users.get(material.name_full, [])}
+
+    def _slot_features(self, obj: bpy.types.Object
+                       ) -> list[tuple[bpy.types.Material | None, MaterialFeatures]]:
+        """Each slot's material and its features; slots without an editable material light
+        with GL's default material."""
+        return [(m, self.features[m.name_full]) if m is not None and m.name_full in self.features
+                else (None, scene_reader.default_material_features())
+                for m in (slot.material for slot in obj.material_slots)]
+
     def _material_step(self, material: bpy.types.Material) -> None:
-        modes = {self.shadings[o.name_full] for o in self.users.get(material.name_full, [])}
+        modes = self._modes(material)
         model = None
         if "PHONG" in modes:
             key = self.planned[material.name_full]
@@ -405,25 +458,21 @@ class Build:
                 shading, self.cache)
         return self.vertex_models[key]
 
-    def _object_step(self, obj: bpy.types.Object) -> None:
-        if self.shadings[obj.name_full] == "PHONG":
+    def _object_step(self, obj: bpy.types.Object, shading: str,
+                     slot_features: list[tuple[bpy.types.Material | None, MaterialFeatures]]
+                     ) -> None:
+        if shading == "PHONG":
             self.object_groups.append((obj, None))
             return
-        shading = cast(Shading, self.shadings[obj.name_full])  # not PHONG: FLAT or GOURAUD
-        # Slots without an editable material light with GL's default material.
-        features = self.features
-        slots = [(m, self._vertex_model(features[m.name_full], shading))
-                 if m is not None and m.name_full in features
-                 else (None, self._vertex_model(scene_reader.default_material_features(),
-                                                shading))
-                 for m in (slot.material for slot in obj.material_slots)]
+        mode = cast(Shading, shading)  # not PHONG: FLAT or GOURAUD
+        slots = [(m, self._vertex_model(features, mode)) for m, features in slot_features]
         instances = self.placement.slots(obj)
         key = repr(([(m.name_full if m else None, group_sockets.final_name(g))
                      for m, g in slots],
                     [(s, chain_identity(chain)) for s, chain in sorted(instances.items())]))
         if key not in self.cache:
-            self.cache[key] = build_object_group(slots, shading,
-                                                 self.reading.features.two_sided, instances)
+            self.cache[key] = build_object_group(slots, mode, self.reading.features.two_sided,
+                                                 instances)
         self.object_groups.append((obj, self.cache[key]))
 
     def cancel(self) -> None:
@@ -560,10 +609,14 @@ def _take_off_undrawn(scene: bpy.types.Scene) -> None:
     Flat/Gouraud modifier, whose drivers read the instances that drew them, and a slot tag.
     Their flag and materials stay, so drawn again they get the look back at the next
     update; Revert takes those (``_left_behind``)."""
+    marked = [o for o in bpy.data.objects if o.library is None
+              and (vertex_shading.RECORD in o or instancers.TAG in o)]
+    if not marked:
+        return
     drawn = {o.as_pointer() for s in bpy.data.scenes if s == scene or s.gl_lighting.is_applied
              for o in scene_reader.scene_objects(s)}
-    for obj in bpy.data.objects:
-        if obj.library is None and obj.as_pointer() not in drawn:
+    for obj in marked:
+        if obj.as_pointer() not in drawn:
             vertex_shading.remove_modifier(obj)
             obj.pop(instancers.TAG, None)
 

@@ -34,8 +34,8 @@ class GL_LIGHTING_OT_apply(stepped.SteppedOperator, bpy.types.Operator):
 
     def execute(self, context: bpy.types.Context) -> set[str]:
         try:
-            report = look.apply(context.scene, self._objects(context),
-                                stepped.progress_reporter(context, "GL apply"))
+            job = self._job_for(context)
+            report = stepped.run(job, stepped.progress_reporter(context, "GL apply", job))
         except look.LookError as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}

@@ -2,7 +2,9 @@
 (``look.Build``) are jobs of steps, run at once from scripts and in the background (a line per
 step on stdout there), or modal from the UI, with the window manager's progress and Esc to
 cancel. A job changes nothing the user has before :meth:`Job.write`, and :meth:`Job.cancel`
-takes away whatever its steps made, so a cancelled job leaves the file as it was."""
+takes away whatever its steps made, so a cancelled job leaves the file as it was. The
+progress bar shows the share of the work done (``Job.share_done``: a job whose steps differ
+in cost weighs them), the lines and a script's callback count steps."""
 
 from __future__ import annotations
 
@@ -31,6 +33,9 @@ class Job(Protocol[Written]):
 
     @property
     def next_name(self) -> str: ...
+
+    @property
+    def share_done(self) -> float: ...  # the done steps' share of the work, 0 to 1
 
     def step(self) -> bool: ...  # run the next step; False once every step has run
 
@@ -64,10 +69,11 @@ def run(job: Job[Result], progress: Progress | None = None) -> Result:
     return job.write()
 
 
-def progress_reporter(context: bpy.types.Context, label: str) -> Progress:
-    """A progress callback: the window manager's progress indicator, and on stdout when
-    Blender runs in the background a line per step ("GL bake: 3/10 Cube"), or per percent
-    of the steps where there are more than 100."""
+def progress_reporter(context: bpy.types.Context, label: str, job: Job[Any]) -> Progress:
+    """A progress callback for ``run(job, …)``: the window manager's progress indicator
+    (the job's share of the work done), and on stdout when Blender runs in the background
+    a line per step ("GL bake: 3/10 Cube"), or per percent of the steps where there are
+    more than 100."""
     wm = context.window_manager
     started = False
     shown = -1
@@ -75,9 +81,9 @@ def progress_reporter(context: bpy.types.Context, label: str) -> Progress:
     def report(done: int, total: int, name: str) -> None:
         nonlocal started, shown
         if not started:
-            wm.progress_begin(0, max(total, 1))
+            wm.progress_begin(0.0, 1.0)
             started = True
-        wm.progress_update(done)
+        wm.progress_update(job.share_done)
         percent = done * 100 // max(total, 1)
         if bpy.app.background and (percent != shown or done == total or total <= 100):
             shown = percent
@@ -127,7 +133,7 @@ class SteppedOperator:
     def _begin(self, context: bpy.types.Context, job: Job[Any]) -> None:
         self._job = job
         _modal_jobs.append(job)
-        context.window_manager.progress_begin(0, max(job.total, 1))
+        context.window_manager.progress_begin(0.0, 1.0)
 
     def modal(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
         job = self._job
@@ -148,7 +154,7 @@ class SteppedOperator:
         except Exception:
             self.cancel(context)
             raise
-        context.window_manager.progress_update(job.done)
+        context.window_manager.progress_update(job.share_done)
         if more:
             return {"RUNNING_MODAL"}
         self._stop(context)

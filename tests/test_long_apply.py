@@ -7,9 +7,11 @@ Apply operator's modal methods run here on a plain object, fed TIMER and ESC eve
 
 from __future__ import annotations
 
+import time
 from types import SimpleNamespace
 
 import bpy
+import numpy as np
 import pytest
 import tree_dump as td
 
@@ -51,10 +53,11 @@ def _scene(lights: int = 3) -> bpy.types.Scene:
     return scene
 
 
-def run_modal(operator: FakeModal, esc_after: int | None) -> list[set[str]]:
+def run_modal(operator: FakeModal, esc_after: int | None,
+              window_manager=None) -> list[set[str]]:
     """Tick the operator until it ends (Esc at tick ``esc_after``), evaluating the
     depsgraph between ticks as Blender's event loop does (its update handlers run)."""
-    context = SimpleNamespace(window_manager=bpy.context.window_manager,
+    context = SimpleNamespace(window_manager=window_manager or bpy.context.window_manager,
                               scene=bpy.context.scene)
     results, ticks = [], 0
     while not results or results[-1] == {"RUNNING_MODAL"}:
@@ -133,3 +136,60 @@ def test_ten_thousand_objects_apply_with_progress(gl, capfd):
     assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
     assert bpy.ops.gl_lighting.revert() == {"FINISHED"}
     assert not any(g.name.startswith("GL ") for g in bpy.data.node_groups)
+
+
+class _Bar:
+    """A window manager's progress indicator, recorded."""
+
+    def __init__(self) -> None:
+        self.values: list[float] = []
+
+    def progress_begin(self, low: float, high: float) -> None:
+        self.range = (low, high)
+
+    def progress_update(self, value: float) -> None:
+        self.values.append(value)
+
+    def progress_end(self) -> None:
+        pass
+
+
+def test_the_progress_bar_follows_the_work(gl, monkeypatch):
+    """Apply's steps differ in cost a thousandfold: a material step that builds its model
+    group (16 lights), an object step whose vertex model is new, and forty steps whose
+    groups are built. Before each step the bar stands within 0.25 of the share of the
+    steps' time (this process's CPU time) spent so far; counted evenly it stood at 1/46
+    after the first material, against about a third of the time. Modal, the bar after a
+    tick is where the callback's stood before the next step."""
+    scene = _scene(lights=16)
+    bpy.data.materials["M1"].gl_lighting.emission = (0.2, 0.2, 0.2)  # a model of its own
+    for i in range(40):
+        td.add_mesh_object(f"Plain{i:02d}", bpy.data.materials["M0"], location=(i, 3.0, 0))
+    job = gl.addon.look.start_apply(scene)
+    assert job.total == 46
+    bar = _Bar()
+    report = gl.addon.stepped.progress_reporter(SimpleNamespace(window_manager=bar),
+                                                "GL apply", job)
+    samples = []
+
+    def record(done: int, total: int, name: str) -> None:
+        report(done, total, name)
+        samples.append(time.process_time())
+
+    gl.addon.stepped.run(job, record)
+    spent = np.array(samples) - samples[0]
+    share = spent / spent[-1]
+    print("bar", np.round(bar.values, 3).tolist(), "time", np.round(share, 3).tolist())
+    assert bar.range == (0.0, 1.0) and bar.values[0] == 0.0 and bar.values[-1] == 1.0
+    assert np.abs(np.array(bar.values) - share).max() <= 0.25
+    assert share[1] >= 0.25  # the first material's model is a heavy step
+
+    bpy.ops.wm.read_homefile(use_empty=True)  # the same modal
+    monkeypatch.setattr(gl.addon.stepped, "TICK_SECONDS", 0.0)  # one step per tick
+    scene = _scene(lights=16)
+    bpy.data.materials["M1"].gl_lighting.emission = (0.2, 0.2, 0.2)
+    for i in range(40):
+        td.add_mesh_object(f"Plain{i:02d}", bpy.data.materials["M0"], location=(i, 3.0, 0))
+    modal = _Bar()
+    run_modal(FakeModal(gl, scene), esc_after=None, window_manager=modal)
+    np.testing.assert_allclose(modal.values, bar.values[1:])
