@@ -1,9 +1,9 @@
 """Editing collection instances while the Gouraud look is live: a collection deleted or
-unlinked from its Empties, an Empty deleted, and the collection linked back. The look
-updates as for any other edit: what nothing draws any more keeps no modifier or driver on
-deleted data and no Empty a slot it does not use, what is still drawn is lit where each
-instance is (the float64 reference), and Revert leaves the file as the same edit leaves it
-without the look."""
+unlinked from its Empties, an Empty deleted, the collection linked back, a deletion
+undone. The look updates as for any other edit: what nothing draws any more keeps no
+modifier or driver on deleted data and no Empty a slot it does not use, what is still drawn
+is lit where each instance is (the float64 reference), and Revert leaves the file as the
+same edit leaves it without the look."""
 
 from __future__ import annotations
 
@@ -115,3 +115,30 @@ def test_a_collection_linked_back_is_lit_again(gl):
     gl.addon.look.revert(gls.scene)
     td.settle()
     td.assert_same(before, td.dump_file(), "revert after linking the collection back")
+
+
+def test_undoing_the_deletion_brings_the_look_back(gl):
+    """Ctrl-Z after deleting 'Source': the cube's instances are lit where they are again
+    (the look's live state is restored with the file), and Revert gives the file back."""
+    gls = _scene(gl)[0]
+    td.settle()
+    before = td.dump_file()
+    gl.addon.look.apply(gls.scene)
+    gl.addon.sync.remember(gls.scene)
+    lights = [record.obj.name for record in gls.lights]
+    assert bpy.ops.ed.undo_push(message="Apply GL Look") == {"FINISHED"}
+    _delete_collection("Source")()
+    td.settle()
+    assert bpy.ops.ed.undo_push(message="Delete") == {"FINISHED"}
+    assert bpy.ops.ed.undo() == {"FINISHED"}
+    td.settle()
+    gls.scene = bpy.context.scene  # undo gives the file's data-blocks anew
+    for record, name in zip(gls.lights, lights, strict=True):
+        record.obj = bpy.data.objects[name]
+    objects = bpy.data.objects
+    assert _tagged() == {"A", "B", "C", "K"} and not _dangling_drivers()
+    _check_corners(gls, objects["Cube"], "GOURAUD", {name: objects[name] for name in "ABC"})
+    _check_corners(gls, objects["Kept"], "GOURAUD", {"K": objects["K"]})
+    gl.addon.look.revert(gls.scene)
+    td.settle()
+    td.assert_same(before, td.dump_file(), "revert after undoing the deletion")
