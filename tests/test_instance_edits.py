@@ -15,10 +15,11 @@ import tree_dump as td
 from test_instances import TAG, _check_corners, _cube, _empty, _point_lit_scene
 
 
-def _scene(gl) -> tuple:
+def _scene(gl, shading: str = "GOURAUD") -> tuple:
     """``_point_lit_scene``'s cube (collection 'Source', drawn by A, B and, through
     'Nested', C) and a second cube 'Kept' of collection 'Kept', drawn by Empty K."""
     gls, cube, empties = _point_lit_scene()
+    gls.scene.gl_lighting.shading = shading
     kit = bpy.data.collections.new("Kept")
     kept = _cube("Kept", bpy.data.materials["Cube"], kit)
     kept.location = (0.2, 0.3, -0.2)
@@ -66,16 +67,17 @@ def _tagged() -> set[str]:
     return {o.name for o in bpy.data.objects if TAG in o}
 
 
+@pytest.mark.parametrize("shading", ["FLAT", "GOURAUD"])
 @pytest.mark.parametrize("edit", EDITS)
-def test_the_look_follows_an_instance_edit_and_reverts_exactly(gl, edit):
+def test_the_look_follows_an_instance_edit_and_reverts_exactly(gl, edit, shading):
     change, drawing = EDITS[edit]
-    _scene(gl)
+    _scene(gl, shading)
     change()
     td.settle()
     expected = td.dump_file()  # the same edit on the file without the look
     bpy.ops.wm.read_homefile(use_empty=True)
 
-    gls, cube, kept, empties, k = _scene(gl)
+    gls, cube, kept, empties, k = _scene(gl, shading)
     gl.addon.look.apply(gls.scene)
     gl.addon.sync.remember(gls.scene)
     assert not _dangling_drivers()
@@ -84,10 +86,10 @@ def test_the_look_follows_an_instance_edit_and_reverts_exactly(gl, edit):
     assert not _dangling_drivers(), _dangling_drivers()
     assert _tagged() == drawing | {"K"}
     if drawing:
-        _check_corners(gls, cube, "GOURAUD", {name: empties[name] for name in drawing})
+        _check_corners(gls, cube, shading, {name: empties[name] for name in drawing})
     else:
         assert gl.addon.vertex_shading.modifier(cube) is None
-    _check_corners(gls, kept, "GOURAUD", {"K": k})
+    _check_corners(gls, kept, shading, {"K": k})
     gl.addon.look.revert(gls.scene)
     td.settle()
     td.assert_same(expected, td.dump_file(), f"revert after the {edit}")
