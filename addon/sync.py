@@ -4,7 +4,8 @@ Values (colours, transforms, attenuation) reach the trees through drivers and ne
 from here. What does: a light added, removed or retyped, a term switched on or off (a
 colour leaving or reaching black), a scene switch. The check compares a cheap signature of
 the scene's features with the last one built. Only edits run this; renders never do, so a
-file renders the same where the add-on is absent.
+file renders the same where the add-on is absent. It waits while a modal Apply or bake runs
+(``stepped``): a rebuild under the job would change what its cancel must leave as it was.
 """
 
 from __future__ import annotations
