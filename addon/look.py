@@ -54,9 +54,11 @@ class LookError(Exception):
 
 # The progress bar's weights of Apply's steps, in units of one light's nodes in a group:
 # building a model group or vertex model costs about 3 ms per light and 10 to 20 ms besides
-# (measured at 8 and 32 lights), a step whose groups are built already about 0.01 ms.
+# (measured at 8 and 32 lights; less where it finds the lights' term groups built), an
+# object's group about 2 ms per material slot, a step whose groups are built 3 to 30 µs.
 GROUP_WEIGHT = 5.0
-STEP_WEIGHT = 0.005
+SLOT_WEIGHT = 0.7
+STEP_WEIGHT = 0.002
 
 # Lights one material may hold with term passes on and still fit Cycles' SVM stack, measured
 # with every term on (tests/test_term_passes.py): 32 fit, 40 do not. Without passes 128 fit.
@@ -343,9 +345,9 @@ class Build:
                                          bpy.types.NodeTree | None]] = []
         self.object_groups: list[tuple[bpy.types.Object, bpy.types.NodeTree | None]] = []
         self.done = 0
-        # Each object's shading and, lit per vertex or face, its slots' features.
-        self.object_plans = [(shading, [] if shading == "PHONG" else self._slot_features(o))
-                             for o in objects for shading in [self.shadings[o.name_full]]]
+        # Each object's shading and, lit per vertex or face, its slots' features and the key
+        # of its group.
+        self.object_plans = [self._object_plan(o, self.shadings[o.name_full]) for o in objects]
         self.weights = self._step_weights()
         self._work, self._work_done = sum(self.weights), 0.0
 
@@ -358,28 +360,33 @@ class Build:
         return self._work_done / self._work if self._work else 1.0
 
     def _step_weights(self) -> list[float]:
-        """Each step's work, in units of one light's nodes: a step that builds a model group
-        or vertex model no earlier step built weighs its lights, any other next to nothing
-        (the steps' caches hit)."""
+        """Each step's work, in units of one light's nodes: a step that builds a group no
+        earlier step built weighs it (a model group or vertex model by its lights, an
+        object's group by its slots), any other next to nothing (the steps' caches hit)."""
         built: set[object] = set()
         lights = len(self.reading.sources)
 
-        def first(key: object, group_lights: int) -> float:
+        def first(key: object, weight: float) -> float:
             if key in built:
                 return 0.0
             built.add(key)
-            return GROUP_WEIGHT + group_lights
+            return weight
 
         weights = []
         for material in self.materials:
             weight = STEP_WEIGHT
             if "PHONG" in self._modes(material):
-                key = self.planned[material.name_full]
-                weight += first(("model", key), lights - len(key[1]))
+                features, dropped = self.planned[material.name_full]
+                weight += first(("model", features, dropped),
+                                GROUP_WEIGHT + lights - len(dropped))
             weights.append(weight)
-        weights += [STEP_WEIGHT + sum(first(("vertex", features, shading), lights)
-                                      for _, features in slots) if slots else STEP_WEIGHT
-                    for shading, slots in self.object_plans]
+        for shading, slots, group in self.object_plans:
+            weight = STEP_WEIGHT
+            if slots:
+                weight += sum(first(("vertex", features, shading), GROUP_WEIGHT + lights)
+                              for _, features in slots)
+                weight += first(group, SLOT_WEIGHT * len(slots))
+            weights.append(weight)
         return weights
 
     @property
@@ -458,21 +465,30 @@ class Build:
                 shading, self.cache)
         return self.vertex_models[key]
 
+    def _object_plan(self, obj: bpy.types.Object, shading: str
+                     ) -> tuple[str, list[tuple[bpy.types.Material | None, MaterialFeatures]],
+                                str]:
+        """(shading, each slot's material and features, the key of the object's group: its
+        slots, their vertex models (one per features and shading) and the instances that
+        draw it); lit per pixel, no slots and no key."""
+        if shading == "PHONG":
+            return shading, [], ""
+        slots = self._slot_features(obj)
+        return shading, slots, repr((
+            [(m.name_full if m else None, features) for m, features in slots], shading,
+            [(s, chain_identity(chain)) for s, chain in sorted(self.placement.slots(obj).items())]))
+
     def _object_step(self, obj: bpy.types.Object, shading: str,
-                     slot_features: list[tuple[bpy.types.Material | None, MaterialFeatures]]
-                     ) -> None:
+                     slot_features: list[tuple[bpy.types.Material | None, MaterialFeatures]],
+                     key: str) -> None:
         if shading == "PHONG":
             self.object_groups.append((obj, None))
             return
-        mode = cast(Shading, shading)  # not PHONG: FLAT or GOURAUD
-        slots = [(m, self._vertex_model(features, mode)) for m, features in slot_features]
-        instances = self.placement.slots(obj)
-        key = repr(([(m.name_full if m else None, group_sockets.final_name(g))
-                     for m, g in slots],
-                    [(s, chain_identity(chain)) for s, chain in sorted(instances.items())]))
         if key not in self.cache:
+            mode = cast(Shading, shading)  # not PHONG: FLAT or GOURAUD
+            slots = [(m, self._vertex_model(features, mode)) for m, features in slot_features]
             self.cache[key] = build_object_group(slots, mode, self.reading.features.two_sided,
-                                                 instances)
+                                                 self.placement.slots(obj))
         self.object_groups.append((obj, self.cache[key]))
 
     def cancel(self) -> None:
