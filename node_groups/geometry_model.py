@@ -17,7 +17,7 @@ from typing import Literal
 import bpy
 
 from .equation import model
-from .equation.expr import VECTOR, Expr, input_, inputs_of, labelled, normalize
+from .equation.expr import VECTOR, Expr, input_, inputs_of, labelled, length, normalize
 from .group_sockets import SocketSpec, built, ensure_group, final_name, group_io, mark_built
 from .instance_transform import INSTANCE_TAG, Chain, chain_identity, chain_transform
 from .material_sockets import drive_material_sockets, material_sockets
@@ -42,6 +42,7 @@ LIT_PER_VERTEX = "gl_lighting_lit_per_vertex"
 Shading = Literal["FLAT", "GOURAUD"]
 DOMAIN = {"FLAT": "FACE", "GOURAUD": "CORNER"}
 TRANSFORM = "Transform"  # the vertex model's input: the object-to-world matrix it lights at
+GEOMETRY = "Geometry"
 
 
 def slot_attribute(name: str, slot: int) -> str:
@@ -140,6 +141,24 @@ def _divided_by_largest_component(tree: bpy.types.NodeTree, vector) -> bpy.types
     return scaled.outputs[0]
 
 
+def _bounds(tree: bpy.types.NodeTree, geometry: bpy.types.NodeSocket,
+            position: bpy.types.NodeSocket) -> dict[str, bpy.types.NodeSocket]:
+    """The sphere around the box of the world positions lit: single values, which let the
+    terms skip a spot whose cone misses it (``model.cone_reaches_sphere``)."""
+    statistic = tree.nodes.new("GeometryNodeAttributeStatistic")
+    statistic.data_type, statistic.domain = "FLOAT_VECTOR", "POINT"
+    statistic.location = (-1000.0, 800.0)
+    tree.links.new(geometry, statistic.inputs["Geometry"])
+    enabled = [s for s in statistic.inputs if s.name == "Attribute" and s.enabled]
+    tree.links.new(position, enabled[0])
+    low, high = input_("min", VECTOR), input_("max", VECTOR)
+    sphere = emit(tree, [labelled((low + high) * 0.5, "centre"),
+                         labelled(length(high - low) * 0.5, "radius")],
+                  {n: next(s for s in statistic.outputs if s.name == n.title() and s.enabled)
+                   for n in ("min", "max")}, origin=(-800.0, 800.0))
+    return dict(zip((model.BOUNDS_CENTER, model.BOUNDS_RADIUS), sphere.sources, strict=True))
+
+
 def _select_by_material(tree: bpy.types.NodeTree, colors: list, x: float):
     """One colour per face by its material index (Index Switch), or the only colour."""
     if len(colors) == 1:
@@ -194,13 +213,18 @@ def build_vertex_model(scene: bpy.types.Scene, scene_features: model.SceneFeatur
     needed = inputs_of([base, *(point[n] for n in used_point), *normals])
     needed |= {f"m_{n[len('material '):]}" for n in term_inputs if n.startswith("material ")}
 
+    bounded = bool(term_inputs & model.BOUNDS_FIELDS.keys())
+    if bounded:
+        needed.add("position")
     inputs = [*material_sockets(needed), SocketSpec(TRANSFORM, "matrix", "object to world")]
+    if bounded:
+        inputs.append(SocketSpec(GEOMETRY, "geometry", "the geometry lit (for its bounds)"))
     tree = ensure_group(name, GEOMETRY_TREE, inputs,
                         [SocketSpec(attribute, "color") for attribute, _ in sides])
     group_in, group_out = group_io(tree, 0.0)
     group_in.location = (-1600.0, 600.0)
     bind: dict[str, object] = {f"m_{spec.name.lower()}": group_in.outputs[spec.name]
-                               for spec in inputs if spec.name != TRANSFORM}
+                               for spec in inputs if spec.name not in (TRANSFORM, GEOMETRY)}
     if needed & {"position", "world_normal"}:
         bind.update(_world_surface(tree, shading, group_in.outputs[TRANSFORM]))
     bind.update(bind_sources(tree, scene, [], needed, cache))  # the scene's source group
@@ -208,6 +232,8 @@ def build_vertex_model(scene: bpy.types.Scene, scene_features: model.SceneFeatur
                   origin=(-400.0, 0.0))
     values = {f"material {n[2:]}": bind[n] for n in needed if n.startswith("m_")}
     values.update(zip(used_point, shared.sources[1:1 + len(used_point)], strict=True))
+    if bounded:
+        values.update(_bounds(tree, group_in.outputs[GEOMETRY], bind["position"]))
     side_normals = shared.sources[1 + len(used_point):] or [None] * len(sides)
     x = max((n.location.x for n in shared.nodes), default=0.0) + 250.0
     for s, ((attribute, _), normal) in enumerate(zip(sides, side_normals, strict=True)):
@@ -232,8 +258,8 @@ def build_vertex_model(scene: bpy.types.Scene, scene_features: model.SceneFeatur
 
 def _lit_by_material(tree: bpy.types.NodeTree,
                      slots: list[tuple[bpy.types.Material | None, bpy.types.NodeTree]],
-                     transform: bpy.types.NodeSocket, sides: list[str],
-                     y: float) -> dict[str, list]:
+                     transform: bpy.types.NodeSocket, geometry: bpy.types.NodeSocket,
+                     sides: list[str], y: float) -> dict[str, list]:
     """Each material slot's vertex model lit at ``transform``, fed with the material's live
     values: its colour fields per side, in slot order."""
     colors: dict[str, list] = {side: [] for side in sides}
@@ -242,6 +268,8 @@ def _lit_by_material(tree: bpy.types.NodeTree,
         node.node_tree, node.location = vertex_model, (0.0, y - 250.0 * k)
         node.label = material.name if material else "GL default material"
         tree.links.new(transform, node.inputs[TRANSFORM])
+        if GEOMETRY in node.inputs:
+            tree.links.new(geometry, node.inputs[GEOMETRY])
         drive_material_sockets(node, material)
         for side in sides:
             colors[side].append(node.outputs[side])
@@ -271,7 +299,8 @@ def build_object_group(slots: list[tuple[bpy.types.Material | None, bpy.types.No
     sides = [FRONT, BACK] if two_sided else [FRONT]
     geometry_socket = group_in.outputs["Geometry"]
     for row, (slot, transform) in enumerate(transforms.items()):
-        colors = _lit_by_material(tree, slots, transform, sides, -250.0 * len(slots) * row)
+        colors = _lit_by_material(tree, slots, transform, group_in.outputs["Geometry"], sides,
+                                  -250.0 * len(slots) * row)
         for s, side in enumerate(sides):
             store = tree.nodes.new("GeometryNodeStoreNamedAttribute")
             store.data_type, store.domain = "FLOAT_COLOR", DOMAIN[shading]

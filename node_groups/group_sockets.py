@@ -79,7 +79,7 @@ def _apply_spec(item, spec: SocketSpec) -> None:
 # one a pass would build it from is reused as it is (re-apply with nothing changed rebuilds
 # nothing). Bump BUILD_VERSION when what a signature describes is built differently.
 SIGNATURE_KEY = "gl_lighting_signature"
-BUILD_VERSION = 1
+BUILD_VERSION = 2
 
 
 def built(name: str, tree_type: str, signature: str) -> bpy.types.NodeTree | None:

@@ -31,8 +31,11 @@ from .sources import (
     SHADER_TREE,
     LightSource,
     bind_sources,
+    drive_light_field,
     light_signature,
+    reads_only,
     scene_signature,
+    socket_targets,
 )
 
 MODEL_PREFIX = "GL Model · "
@@ -113,25 +116,46 @@ def build_term_group(light: model.LightFeatures, material_features: model.Materi
     # the sum last, light 0's term is compiled first, then its sum, then light 1's term...
     outputs[COLOR] = labelled(model.light_term(
         0, light, material_features, scene_features, surface) + input_(SUM, VECTOR), "Σ lights")
-    expressions = [e for e in outputs.values() if not e.is_const]
+    # Per vertex, a spot whose cone misses the lit points' bounds is skipped: Geometry
+    # Nodes evaluate only the branch a single-valued Switch picks, and the term is 0 there.
+    reach = model.cone_reaches_sphere(0) if tree_type == GEOMETRY_TREE and light.cone \
+        else None
+    expressions = [e for e in [*outputs.values(), reach] if e is not None and not e.is_const]
     names = sorted(inputs_of(expressions), key=lambda n: (
         n != SUM, n not in _SURFACE_INPUTS, not n.startswith("m_"), n))
     kinds = {**{f"m_{f}": k for f, k in model.MATERIAL_FIELDS.items()},
              **{f"L0_{f}": k for f, k in model.LIGHT_FIELDS.items()},
-             **dict.fromkeys((SUM, *_SURFACE_INPUTS), VECTOR)}
+             **model.BOUNDS_FIELDS, **dict.fromkeys((SUM, *_SURFACE_INPUTS), VECTOR)}
     inputs = [SocketSpec(_term_socket(n), "vector" if kinds[n] == VECTOR else "float")
               for n in names]
     tree = ensure_group(name, tree_type, inputs, [SocketSpec(o, "vector") for o in outputs])
     group_in, group_out = group_io(tree, 0.0)
     group_in.location = (-400.0, 0.0)
     bind = {n: group_in.outputs[_term_socket(n)] for n in names}
-    emitted = emit(tree, list(outputs.values()), bind, origin=(-200.0, 0.0))
+    emitted = emit(tree, [*outputs.values(), *([reach] if reach else [])], bind,
+                   origin=(-200.0, 0.0))
     right = max((n.location.x for n in emitted.nodes), default=0.0)
-    group_out.location = (right + 250.0, 0.0)
-    for output, source in zip(outputs, emitted.sources, strict=True):
+    group_out.location = (right + 450.0, 0.0)
+    for output, source in zip(outputs, emitted.sources[:len(outputs)], strict=True):
+        if reach is not None and output == COLOR:
+            source = _unless_out_of_reach(tree, emitted.sources[-1], group_in.outputs[SUM],
+                                          source, (right + 250.0, 0.0))
         connect(tree, source, group_out.inputs[output])
     mark_built(tree, signature)
     return tree
+
+
+def _unless_out_of_reach(tree: bpy.types.NodeTree, reach, before, after,
+                         location: tuple[float, float]) -> bpy.types.NodeSocket:
+    """The sum with the light added where it may reach (``reach`` 1), the sum before it
+    where it cannot: a Switch, whose unpicked input is never evaluated."""
+    switch = tree.nodes.new("GeometryNodeSwitch")
+    switch.input_type, switch.location = "VECTOR", location
+    switch.label = "skip a cone that misses the bounds"
+    for socket, value in ((switch.inputs["Switch"], reach), (switch.inputs["False"], before),
+                          (switch.inputs["True"], after)):
+        connect(tree, value, socket)
+    return switch.outputs[0]
 
 
 # |Incoming − view axis|² below this: the view is orthographic (its rays are parallel, so
@@ -316,13 +340,20 @@ def chunk_group(scene: bpy.types.Scene, chunk: list, cache: dict[str, bpy.types.
     name = f"{CHUNK_PREFIX}{len(chunk)} lights · {digest}{KIND_SUFFIX[tree_type]}"
     if name in cache:
         return cache[name]
+    # Per vertex, a light of the scene itself has its values driven straight into its term
+    # node: Geometry Nodes evaluate a source group's nodes again for every object (measured:
+    # 16% of the evaluation at 50 lights), where Cycles folds them once into constants.
+    direct = [source for source, _, _ in chunk
+              if tree_type == GEOMETRY_TREE and not source.instancers]
+    read = tuple(id_ for source in direct for id_ in (source.object, source.object.data))
     existing = built(name, tree_type, identity)
-    if existing is not None:
+    if existing is not None and (not read or reads_only(existing, read)):
         cache[name] = existing
         return existing
     shared = sorted({n for _, _, names in chunk for n in names if not n.startswith("light ")},
                     key=lambda n: (n != SUM, n not in _SURFACE_INPUTS, n))
-    inputs = [SocketSpec(n, "float" if n == "material shininess" else "vector") for n in shared]
+    inputs = [SocketSpec(n, "float" if n in ("material shininess", model.BOUNDS_RADIUS)
+                         else "vector") for n in shared]
     outputs = [SocketSpec(COLOR, "vector")]
     # The passes of the terms some light of the chunk has: running sums in and out.
     passed = [t for t in model.TERMS if term_passes and any(
@@ -334,14 +365,19 @@ def chunk_group(scene: bpy.types.Scene, chunk: list, cache: dict[str, bpy.types.
     color = group_in.outputs[SUM]
     sums = {t: group_in.outputs[_pass_sum_socket(t)] for t in passed}
     for i, (source, group, names) in enumerate(chunk):
-        light_sockets = bind_sources(tree, scene, [source], {
-            f"L0_{n[len('light '):]}" for n in names if n.startswith("light ")}, cache)
+        fields = [n[len("light "):] for n in names if n.startswith("light ")]
+        light_sockets = {} if source in direct else bind_sources(
+            tree, scene, [source], {f"L0_{f}" for f in fields}, cache)
         term = tree.nodes.new(GROUP_NODE[tree_type])
         term.node_tree = group
         term.label = f"{source.name} (term)"
         term.location = (250.0 * i, -300.0)
+        for field in fields if source in direct else ():
+            drive_light_field(source, field, socket_targets(term.inputs[f"light {field}"]))
         for socket_name in names:
             if socket_name.startswith("light "):
+                if source in direct:
+                    continue
                 value = light_sockets[f"L0_{socket_name[len('light '):]}"]
             elif socket_name == SUM:
                 value = color

@@ -101,42 +101,77 @@ def _value(tree: bpy.types.NodeTree, y: float, label: str) -> bpy.types.Node:
     return node
 
 
-def _drive_unit_axis(node: bpy.types.Node, obj: bpy.types.Object) -> None:
-    """Drive a Combine XYZ with the object's unit world +Z axis. matrix_world is stored
-    column-major, so ``matrix_world[2][i]`` is row i of column 2. Normalizing in the driver
-    (a simple expression) spares every material a Normalize node per light; a zero axis
-    (scale 0) gives the zero vector, never NaN."""
+# Where a driver writes one light value: (owner, index) of ``owner.default_value[index]``
+# (-1: a float socket, or one input of a Combine XYZ): one target for a float field, three
+# for a vector.
+Targets = list[tuple[bpy.types.bpy_struct, int]]
+
+
+def _drive_unit_axis(targets: Targets, obj: bpy.types.Object) -> None:
+    """Drive the object's unit world +Z axis. matrix_world is stored column-major, so
+    ``matrix_world[2][i]`` is row i of column 2. Normalizing in the driver (a simple
+    expression) spares every material a Normalize node per light; a zero axis (scale 0)
+    gives the zero vector, never NaN."""
     names = "abc"
     variables = [Var(n, obj, f"matrix_world[2][{i}]") for i, n in enumerate(names)]
-    for i, name in enumerate(names):
-        drive(node.inputs[i], "default_value", -1,
-              f"{name}/max(sqrt(a*a+b*b+c*c),1e-30)", variables)
+    for (owner, index), name in zip(targets, names, strict=True):
+        drive(owner, "default_value", index, f"{name}/max(sqrt(a*a+b*b+c*c),1e-30)",
+              variables)
 
 
-def _color_driver(source: LightSource, field: str, node: bpy.types.Node) -> None:
-    """Drive a Combine XYZ with the light's GL colour (CLASSIC), or with the colour that
-    makes GL's diffuse term equal Cycles' direct Lambert lighting (PHYSICAL, converted by
-    ``equation.physical``); either times whether the light renders (``visibility.factor``)."""
+def _color_driver(source: LightSource, field: str, targets: Targets) -> None:
+    """Drive the light's GL colour (CLASSIC), or the colour that makes GL's diffuse term
+    equal Cycles' direct Lambert lighting (PHYSICAL, converted by ``equation.physical``);
+    either times whether the light renders (``visibility.factor``)."""
     light = source.object.data
     renders = factor(source.object, source.visibility, field, source.gates)
-    for i in range(3):
+    for i, (owner, index) in enumerate(targets):
         if source.mode == "PHYSICAL":
             with_exposure = hasattr(light, "exposure")  # Blender 5.0
             variables = [Var("c", light, f"color[{i}]"), Var("e", light, "energy")]
             if with_exposure:
                 variables.append(Var("x", light, "exposure"))
             expression = gl_color_driver_expression(light.type, with_exposure)
-            drive(node.inputs[i], "default_value", -1, f"({expression})*{renders[0]}",
+            drive(owner, "default_value", index, f"({expression})*{renders[0]}",
                   variables + renders[1])
         else:
-            drive_gl_value(node.inputs[i], "default_value", -1, light, _LIGHT[field], i,
-                           renders)
+            drive_gl_value(owner, "default_value", index, light, _LIGHT[field], i, renders)
 
 
-def _drive_vector(node: bpy.types.Node, id_: bpy.types.ID, path: str) -> None:
-    """Drive a Combine XYZ with ``path[0..2]`` of ``id_``."""
-    for i in range(3):
-        drive(node.inputs[i], "default_value", -1, "v", [Var("v", id_, f"{path}[{i}]")])
+def _drive_vector(targets: Targets, id_: bpy.types.ID, path: str) -> None:
+    """Drive ``path[0..2]`` of ``id_``."""
+    for i, (owner, index) in enumerate(targets):
+        drive(owner, "default_value", index, "v", [Var("v", id_, f"{path}[{i}]")])
+
+
+def drive_light_field(source: LightSource, field: str, targets: Targets) -> None:
+    """Drive one field of a light of the scene itself (not an instance, whose position and
+    axis :func:`build_light_group` composes through its Empties) into ``targets``."""
+    obj, light = source.object, source.object.data
+    if field == "position":
+        for (owner, index), axis in zip(targets, "XYZ", strict=True):
+            drive(owner, "default_value", index, "v", [Var("v", obj, transform=f"LOC_{axis}")])
+    elif field == "axis":
+        _drive_unit_axis(targets, obj)
+    elif field in ("ambient", "diffuse", "specular"):
+        _color_driver(source, field, targets)
+    elif field == "cos_cutoff":
+        # GL_SPOT_CUTOFF is the half angle; Blender's spot_size the full cone.
+        (owner, index), = targets
+        drive(owner, "default_value", index, "cos(v*0.5)", [Var("v", light, "spot_size")])
+    else:  # attenuation coefficients, spot exponent
+        (owner, index), = targets
+        if source.mode == "PHYSICAL":  # (0, 0, 1): the inverse-square law
+            owner.default_value = 1.0
+        else:
+            drive_gl_value(owner, "default_value", index, light, _LIGHT[field])
+
+
+def socket_targets(socket: bpy.types.NodeSocket) -> Targets:
+    """The targets of a group node's input: its components, or the float itself."""
+    if isinstance(socket.default_value, float):
+        return [(socket, -1)]
+    return [(socket, i) for i in range(3)]
 
 
 def _math(tree: bpy.types.NodeTree, operation: str, x: float, y: float) -> bpy.types.Node:
@@ -212,7 +247,7 @@ def light_signature(source: LightSource) -> str:
                  [g.name_full for g in source.gates]))
 
 
-def _reads_only(tree: bpy.types.NodeTree, ids: tuple[bpy.types.ID, ...]) -> bool:
+def reads_only(tree: bpy.types.NodeTree, ids: tuple[bpy.types.ID, ...]) -> bool:
     """Whether ``tree``'s drivers still read ``ids`` and nothing that was deleted since the
     group was built (a light replaced by another of the same name is rebuilt)."""
     if tree.animation_data is None:
@@ -223,6 +258,9 @@ def _reads_only(tree: bpy.types.NodeTree, ids: tuple[bpy.types.ID, ...]) -> bool
     return None not in read and all(any(r == id_ for r in read) for id_ in ids)
 
 
+_VECTOR_LABELS = {"axis": "light +Z axis"}
+
+
 def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.types.NodeTree:
     """The source group of one light, with one output per field its terms read (reused
     when it was built from the same signature)."""
@@ -230,7 +268,7 @@ def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.
     name, signature = light_group_name(source, tree_type), light_signature(source)
     existing = built(name, tree_type, signature)
     empties = tuple(empty for empty, _ in source.instancers)
-    if existing is not None and _reads_only(existing, (obj, light, *empties)):
+    if existing is not None and reads_only(existing, (obj, light, *empties)):
         return existing
     fields = source.features.fields()
     outputs = [SocketSpec(f, _socket_kind(f)) for f in fields]
@@ -242,39 +280,23 @@ def build_light_group(source: LightSource, tree_type: str = SHADER_TREE) -> bpy.
     for row, field in enumerate(fields):
         y = -row * 160.0
         socket = group_out.inputs[field]
-        if field == "position":
-            node = _combine(tree, y, "light position")
-            if rows:  # the light's matrix_world, read as the Empties' are
-                _drive_vector(node, obj, "matrix_world[3]")
-                tree.links.new(_instance_position(tree, source, rows, node.outputs[0], y),
-                               socket)
-            else:
-                for i, axis in enumerate("XYZ"):
-                    drive(node.inputs[i], "default_value", -1, "v",
-                          [Var("v", obj, transform=f"LOC_{axis}")])
-                tree.links.new(node.outputs[0], socket)
-        elif field == "axis":
-            node = _combine(tree, y, "light +Z axis")
-            _drive_unit_axis(node, obj)
-            tree.links.new(_instance_axis(tree, rows, node.outputs[0], y)
-                           if rows else node.outputs[0], socket)
-        elif field in ("ambient", "diffuse", "specular"):
-            node = _combine(tree, y, f"light {field}")
-            _color_driver(source, field, node)
-            tree.links.new(node.outputs[0], socket)
-        elif field == "cos_cutoff":
-            # GL_SPOT_CUTOFF is the half angle; Blender's spot_size the full cone.
-            node = _value(tree, y, "cos(spot cutoff)")
-            drive(node.outputs[0], "default_value", -1, "cos(v*0.5)",
-                  [Var("v", light, "spot_size")])
-            tree.links.new(node.outputs[0], socket)
-        else:  # attenuation coefficients, spot exponent
-            node = _value(tree, y, _LIGHT[field].label)
-            if source.mode == "PHYSICAL":  # (0, 0, 1): the inverse-square law
-                node.outputs[0].default_value = 1.0
-            else:
-                drive_gl_value(node.outputs[0], "default_value", -1, light, _LIGHT[field])
-            tree.links.new(node.outputs[0], socket)
+        if LIGHT_FIELDS[field] == "vector":
+            node = _combine(tree, y, _VECTOR_LABELS.get(field, f"light {field}"))
+            targets = [(node.inputs[i], -1) for i in range(3)]
+        else:
+            node = _value(tree, y, _LIGHT[field].label if field in _LIGHT
+                          else "cos(spot cutoff)")
+            targets = [(node.outputs[0], -1)]
+        result = node.outputs[0]
+        if rows and field == "position":  # the light's matrix_world, read as the Empties' are
+            _drive_vector(targets, obj, "matrix_world[3]")
+            result = _instance_position(tree, source, rows, result, y)
+        elif rows and field == "axis":
+            _drive_unit_axis(targets, obj)
+            result = _instance_axis(tree, rows, result, y)
+        else:
+            drive_light_field(source, field, targets)
+        tree.links.new(result, socket)
     mark_built(tree, signature)
     return tree
 
@@ -333,7 +355,7 @@ def build_scene_group(scene: bpy.types.Scene, tree_type: str = SHADER_TREE) -> b
     (eye-space (0, 0, 0, 1)), both taken from the view that draws the image."""
     name, signature = scene_group_name(scene, tree_type), scene_signature(scene)
     existing = built(name, tree_type, signature)
-    if existing is not None and _reads_only(existing, (scene,)):
+    if existing is not None and reads_only(existing, (scene,)):
         return existing
     tree = ensure_group(name, tree_type, [], SCENE_OUTPUTS)
     tree[OWNER_KEY] = scene.name

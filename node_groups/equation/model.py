@@ -24,11 +24,17 @@ from .expr import (
     Kind,
     clamp01,
     const,
+    div,
     dot,
+    greater_than,
     input_,
     labelled,
     length,
+    less_than,
+    max_,
+    min_,
     normalize,
+    pow_,
 )
 
 LightType = Literal["POINT", "SPOT", "SUN"]
@@ -214,6 +220,38 @@ def light_term(index: int, light: LightFeatures, material: MaterialFeatures,
     for term in parts.terms().values():
         bracket = bracket + term
     return labelled(bracket * parts.factor, f"light {index}")
+
+
+# The sphere holding every point a per-vertex group lights (world space): its inputs.
+BOUNDS_CENTER, BOUNDS_RADIUS = "bounds_center", "bounds_radius"
+BOUNDS_FIELDS: dict[str, Kind] = {BOUNDS_CENTER: VECTOR, BOUNDS_RADIUS: FLOAT}
+# How much wider than exact the cone test below is, in the radius (relative to the radius
+# and the distance) and in the cosine: far more than its float32 rounding (about 1e-6), so
+# it never skips a light that a point inside the sphere sees, and far less than any cone.
+CONE_TEST_SLACK = 1e-4
+
+
+def cone_reaches_sphere(index: int) -> Expr:
+    """1 where light i's spot cone may reach a point of the bounds sphere, 0 where spot_i
+    is 0 at every point of it, and so the whole term (§2.12.1: spot_i = 0 outside the
+    cone), which a backend then need not evaluate there.
+
+    From the light at distance d the sphere spans the half angle α = asin(r/d); it misses
+    the cone of half angle θ when the angle φ between the light's axis and the direction to
+    the sphere's centre exceeds θ + α: cos φ < cos(θ + α) = cos θ cos α − sin θ sin α, as
+    θ ≤ 90° (a spot's cutoff) and α ≤ 90°. A light inside the sphere reaches it."""
+    to_light = light_input(index, "position") - input_(BOUNDS_CENTER, VECTOR)
+    d = labelled(length(to_light), "d")
+    radius = labelled(input_(BOUNDS_RADIUS, FLOAT) * (1.0 + CONE_TEST_SLACK)
+                      + d * CONE_TEST_SLACK + 1e-30, "r (widened)")
+    sin_alpha = min_(div(radius, d), 1.0)
+    cos_alpha = pow_(max_(1.0 - sin_alpha * sin_alpha, 0.0), 0.5)
+    cos_theta = light_input(index, "cos_cutoff")
+    sin_theta = pow_(max_(1.0 - cos_theta * cos_theta, 0.0), 0.5)
+    limit = labelled(cos_theta * cos_alpha - sin_theta * sin_alpha - CONE_TEST_SLACK,
+                     "cos(θ + α)")
+    in_cone = greater_than(dot(to_light, light_input(index, "axis")), limit * d)
+    return labelled(max_(in_cone, less_than(d, radius)), "cone reaches bounds")
 
 
 def base_color(scene: SceneFeatures, material: MaterialFeatures, prefix: str = "m") -> Expr:
