@@ -697,8 +697,15 @@ def test_longest_names(gl, shading):
     td.add_mesh_object("Object", material)
     apply_ok()
     first = sorted(g.name for g in bpy.data.node_groups)
-    lights = [g for g in first if g.startswith("GL Light")]
-    assert len(lights) == 3, lights
+    if shading == "PHONG":
+        lights = [g for g in first if g.startswith("GL Light")]
+        assert len(lights) == 3, lights
+    else:  # per vertex, each light's values are driven into its own term node
+        chunk = bpy.data.node_groups[next(g for g in first if g.startswith("GL Sum"))]
+        read = {target.id.name for fcurve in chunk.animation_data.drivers
+                for variable in fcurve.driver.variables for target in variable.targets
+                if target.id is not None}
+        assert {a.name, b.name} <= read, read
     for _ in range(2):
         apply_ok()
         again = sorted(g.name for g in bpy.data.node_groups)

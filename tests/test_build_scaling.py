@@ -65,9 +65,10 @@ def test_no_tree_grows_with_the_light_count(gl, shading):
         assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
         if shading == "PHONG":
             assert bpy.data.materials["M0"].gl_lighting.node_count > 10 * lights  # all built
-        else:  # every light's source group, in its Geometry Nodes copy
-            assert len([g for g in bpy.data.node_groups if g.name.startswith("GL Light · ")
-                        and g.bl_idname == "GeometryNodeTree"]) == lights
+        else:  # every light's term node, in the Geometry Nodes copies of the chunks
+            assert sum(n.bl_idname == "GeometryNodeGroup" and n.node_tree.name.startswith(
+                "GL Term · ") for g in bpy.data.node_groups if g.name.startswith("GL Sum · ")
+                for n in g.nodes) == lights
         sizes[lights] = _largest_tree()
     # 8× the lights: the model group gains one chunk node per 8 lights, nothing else grows.
     assert sizes[64] <= sizes[8] + 64 // 8, sizes
