@@ -28,7 +28,9 @@ class Lighting:
     @classmethod
     def read(cls, scene: bpy.types.Scene) -> Lighting:
         reading = scene_reader.read_scene(scene)
-        return cls(reading.features, [scene_values.light(s) for s in reading.sources],
+        view_layer = bpy.context.view_layer  # the bake's scene is the active one
+        return cls(reading.features,
+                   [scene_values.light(s, view_layer) for s in reading.sources],
                    scene_values.view(scene), scene_values.global_ambient(scene),
                    scene.gl_lighting.prune)
 

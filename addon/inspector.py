@@ -245,8 +245,8 @@ def inspect(context: bpy.types.Context, obj: bpy.types.Object | None,
     lights, kept = [], []
     for i, source in enumerate(reading.sources):
         full_light = scene_reader.full_light_features(source.features.type)
-        light = numpy_shading.Light(full_light,
-                                    scene_values.light_values(source, full_light.fields()))
+        light = numpy_shading.Light(full_light, scene_values.light_values(
+            source, full_light.fields(), context.view_layer))
         parts = numpy_shading.light_parts(position, normals, light, full, material_values,
                                           features, eye=tuple(eye),
                                           view_axis=tuple(view_axis))

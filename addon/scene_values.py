@@ -23,9 +23,11 @@ from ..node_groups.equation.parameters import (
 )
 from ..node_groups.equation.physical import gl_color_from_physical
 from ..node_groups.sources import LightSource
+from ..node_groups.visibility import renders_now
 from . import material_tree, scene_reader, storage
 
 _LIGHT = by_name(LIGHT_PARAMETERS)
+_COLORS = ("ambient", "diffuse", "specular")
 
 
 def _unit_z_axis(matrix: Matrix) -> np.ndarray:
@@ -41,8 +43,12 @@ _PHYSICAL: dict[str, ArrayLike] = {
     "quadratic_attenuation": 1.0, "spot_exponent": 0.0}
 
 
-def light_values(source: LightSource, names: Iterable[str]) -> dict[str, ArrayLike]:
-    """The light's fields ``names`` (of :data:`model.LIGHT_FIELDS`)."""
+def light_values(source: LightSource, names: Iterable[str],
+                 view_layer: bpy.types.ViewLayer | None = None) -> dict[str, ArrayLike]:
+    """The light's fields ``names`` (of :data:`model.LIGHT_FIELDS`); with ``view_layer``,
+    its colours as that view layer renders them at this frame (0 for a light hidden from
+    it, no diffuse or specular with that ray visibility off), without: as where it
+    renders (culling's bound, which must hold in every view layer and frame)."""
     data, matrix = source.object.data, source.matrix_world
     values: dict[str, ArrayLike] = {}
     for name in names:
@@ -59,12 +65,16 @@ def light_values(source: LightSource, names: Iterable[str]) -> dict[str, ArrayLi
                                                   getattr(data, "exposure", 0.0))
         else:
             values[name] = storage.get_value(data, _LIGHT[name])
+        if name in _COLORS and view_layer is not None:  # as the colour's driver does
+            values[name] = np.asarray(values[name], dtype=np.float64) * renders_now(
+                source.object, source.visibility, name, source.gates, view_layer)
     return values
 
 
-def light(source: LightSource) -> Light:
-    """The light as its source group lights: its features and the values they read."""
-    return Light(source.features, light_values(source, source.features.fields()))
+def light(source: LightSource, view_layer: bpy.types.ViewLayer | None = None) -> Light:
+    """The light as its source group lights: its features and the values they read
+    (``view_layer``: as in :func:`light_values`)."""
+    return Light(source.features, light_values(source, source.features.fields(), view_layer))
 
 
 @dataclass(frozen=True)

@@ -94,3 +94,17 @@ def factor(obj: bpy.types.Object, visibility: Visibility, field: str,
         variables.append(Var("r", obj, RAY_SWITCH[field]))
         renders += "*r"
     return renders, variables
+
+
+def renders_now(obj: bpy.types.Object, visibility: Visibility, field: str,
+                gates: tuple[bpy.types.ID, ...], view_layer: bpy.types.ViewLayer) -> float:
+    """The value :func:`factor`'s driver has now with ``view_layer`` rendering: what the
+    bake and the inspector, which read the lights without a render, multiply that colour
+    by. Evaluating the driver's own expression keeps one definition of the rule."""
+    expression, variables = factor(obj, visibility, field, gates)
+    values = {}
+    for var in variables:
+        owner = view_layer if var.context else var.id
+        assert owner is not None  # only a context variable has no ID
+        values[var.name] = float(owner.path_resolve(var.path))
+    return float(eval(expression, {"__builtins__": {}, "max": max}, values))

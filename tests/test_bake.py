@@ -503,3 +503,37 @@ def test_each_object_bakes_in_its_own_shading_and_curves_are_left_out(gl):
     per_face = np.split(colors, np.cumsum(sizes)[:-1])
     assert all(np.ptp(face, axis=0).max() == 0 for face in per_face)  # one colour a face
     assert np.ptp(colors, axis=0).max() > 0.05
+
+
+def test_bake_lights_with_the_lights_that_render_at_this_frame_in_this_view_layer(gl):
+    """A light keyed hidden from renders at the baked frame, one excluded in the active
+    view layer (another view layer renders it) and one whose Diffuse ray visibility is off
+    light the bake as they light the render: not at all, and without diffuse."""
+    obj, cam, (spot, point, sun), materials, scene_ref = _scene("GOURAUD")
+    scene = bpy.context.scene
+    spot.hide_render = False
+    spot.keyframe_insert("hide_render", frame=1)
+    spot.hide_render = True
+    spot.keyframe_insert("hide_render", frame=2)
+    point.visible_diffuse = False
+    suns = bpy.data.collections.new("Suns")
+    scene.collection.children.link(suns)
+    suns.objects.link(sun)
+    scene.collection.objects.unlink(sun)
+    scene.view_layers.new("With suns")
+    bpy.context.view_layer.layer_collection.children["Suns"].exclude = True
+    scene.frame_set(2)
+    assert bpy.ops.gl_lighting.bake() == {"FINISHED"}
+    no_diffuse = _ref_light(point)
+    no_diffuse["diffuse"] = np.zeros(3)
+    points, normals, material_index = _corner_data(obj.data)
+    points, normals = _world(obj, points, normals)
+    expected = np.zeros_like(points)
+    for index, material in materials.items():
+        chosen = material_index == index
+        expected[chosen] = ref.shade(
+            points[chosen], normals[chosen], np.zeros(chosen.sum(), dtype=bool),
+            eye=np.array(cam.matrix_world.translation),
+            view_axis=np.array(cam.matrix_world.col[2][:3]), lights=[no_diffuse],
+            material=_ref_material(material), scene=scene_ref)
+    assert np.abs(_colors(obj.data, "GL Bake") - expected).max() <= TOLERANCE

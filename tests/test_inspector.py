@@ -183,6 +183,37 @@ def test_culled_light_is_listed_with_its_bound_and_left_out_of_the_sum(gl):
     assert np.abs(np.array(result["color"]) - facts["color"][index]).max() < 1e-4
 
 
+def test_a_light_hidden_at_this_frame_or_without_glossy_rays_is_explained_as_rendered(gl):
+    """Keyed hidden from renders at this frame, the spot adds nothing; with Glossy ray
+    visibility off, the point light adds no specular: as in the rendered pixel."""
+    s = _scene(True, "BLINN")
+    cone, key = (bpy.data.objects[name] for name in ("Cone", "Key"))
+    cone.hide_render = False
+    cone.keyframe_insert("hide_render", frame=1)
+    cone.hide_render = True
+    cone.keyframe_insert("hide_render", frame=2)
+    key.visible_glossy = False
+    s.scene.frame_set(2)
+    render = s.render()
+    facts = _pixel_facts(s, render)
+    index = int(np.argmax(facts["Key n·l"] + facts["Cone n·l"]))
+    result = _inspect(s, facts["position"][index])
+    assert _lights(result)["Cone"]["diffuse"] == [0.0] * 3
+    assert _lights(result)["Key"]["specular"] == [0.0] * 3
+    assert max(_lights(result)["Key"]["diffuse"]) > 0.1
+    lights, materials, scene = s.reference_dicts()
+    by_name = {record.obj.name: light for record, light in zip(s.lights, lights, strict=True)}
+    by_name["Key"]["specular"] = np.zeros(3)
+    camera = s.scene.camera.matrix_world
+    expected = ref.shade(np.array([result["point"]]), np.array([result["normal"]]),
+                         np.zeros(1, bool), eye=np.array(camera.translation),
+                         view_axis=np.array(camera.col[2][:3]),
+                         lights=[by_name["Key"], by_name["Sun"]], material=materials["Mat"],
+                         scene=scene)[0]
+    assert np.abs(np.array(result["color"]) - expected).max() < 1e-5
+    assert np.abs(np.array(result["color"]) - facts["color"][index]).max() < 1e-4
+
+
 def test_the_typed_record_round_trips(gl):
     inspector = __import__(f"{gl.__name__}.addon.inspector", fromlist=["inspector"])
     s = _scene(False, "BLINN")
