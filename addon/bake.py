@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import bpy
 import numpy as np
+from mathutils import Matrix
 
 from . import bake_compute, bake_nodes, baked_data, look, material_tree, stepped
 from .reporting import Outcome
@@ -200,9 +201,39 @@ class Bake:
         self.shadings = look.object_shadings(scene, self.objects)[0]
         self.lighting = bake_compute.Lighting.read(scene)
         self.depsgraph = bpy.context.evaluated_depsgraph_get()
+        self.matrices = self._placed()
         self.results: list[bake_compute.Result] = []
         self.clamped: list[str] = []
         self.done = 0
+
+    def _placed(self) -> dict[int, Matrix]:
+        """Where each object is lit: where it is drawn, as the live look lights each drawn
+        copy (an object only a collection instance draws, its collection excluded, is lit
+        there). One drawn several times has one set of colours: lit where it stands (or
+        its first instance draws it), with a warning."""
+        matrices = {o.as_pointer(): o.matrix_world.copy() for o in self.objects}
+        instanced = look.instanced_objects(self.scene)
+        if not instanced.intersection(matrices):  # the walk below costs 0.5 ms an object
+            return matrices
+        drawn = bake_compute.draws(self.objects, self.depsgraph)
+        for obj in self.objects:
+            seen = drawn[obj.as_pointer()]
+            own = [d for d in seen if not d.instancer]
+            if not seen or own:  # not drawn in the viewport (hidden there) or drawn itself
+                chosen = None
+            else:
+                chosen = seen[0]
+                matrices[obj.as_pointer()] = chosen.matrix_world
+            if len(seen) > 1:
+                by = sorted({d.instancer for d in seen if d.instancer})
+                where = "where it stands" if chosen is None else \
+                    f"where '{chosen.instancer}' draws it"
+                self.report.warnings.append(
+                    f"'{obj.name}' is drawn {len(seen)} times (by "
+                    f"{', '.join(repr(n) for n in by)}{' and itself' if own else ''}): its "
+                    f"one set of colours is lit {where}, and every copy shows it (make the "
+                    "instances real to bake each)")
+        return matrices
 
     @property
     def total(self) -> int:
@@ -217,7 +248,8 @@ class Bake:
         if self.done == self.total:
             return False
         obj = self.objects[self.done]
-        result, clamped = bake_compute.compute(obj, self.depsgraph, self.lighting,
+        result, clamped = bake_compute.compute(obj, self.matrices[obj.as_pointer()],
+                                               self.depsgraph, self.lighting,
                                                self.shadings[obj.name_full], self.target,
                                                self.color_space, self.image_size,
                                                self.report.skipped)

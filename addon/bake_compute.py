@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import bpy
 import numpy as np
+from mathutils import Matrix
 
 from ..node_groups.equation import bake_math, model, numpy_shading
 from . import scene_reader, scene_values
@@ -71,8 +72,8 @@ class Geometry:
     normal_matrix: np.ndarray  # row vectors: n · M⁻¹ = (M⁻ᵀ n)ᵀ
 
     @classmethod
-    def read(cls, obj: bpy.types.Object, mesh: bpy.types.Mesh) -> Geometry:
-        matrix = np.array(obj.matrix_world, dtype=np.float32)
+    def read(cls, mesh: bpy.types.Mesh, matrix_world: Matrix) -> Geometry:
+        matrix = np.array(matrix_world, dtype=np.float32)
         linear = matrix[:3, :3]
         try:
             normal_matrix = np.linalg.inv(linear.astype(np.float64)).astype(np.float32)
@@ -155,11 +156,32 @@ def _texel_colors(lighting: Lighting, obj: bpy.types.Object, mesh: bpy.types.Mes
     return bake_math.pad(image.reshape(size, size, 3), covered.reshape(size, size))
 
 
-def compute(obj: bpy.types.Object, depsgraph, lighting: Lighting, shading: str,
-            target: str, color_space: str, image_size: int, skipped: list[str]
-            ) -> tuple[Result | None, bool]:
-    """One object's colours ready to store, or None (skipped, with the reason in
-    ``skipped``); and whether clamping to 0..1 changed them."""
+@dataclass(frozen=True)
+class Draw:
+    """One place where an object is drawn."""
+
+    matrix_world: Matrix
+    instancer: str  # the object drawing it as an instance (a collection-instance Empty), or ""
+
+
+def draws(objects: list[bpy.types.Object], depsgraph) -> dict[int, list[Draw]]:
+    """Where the depsgraph draws each of ``objects`` (by pointer): itself, and as each
+    instance (of a collection, Geometry Nodes, particles)."""
+    found: dict[int, list[Draw]] = {o.as_pointer(): [] for o in objects}
+    for instance in depsgraph.object_instances:
+        seen = found.get(instance.object.original.as_pointer())
+        if seen is not None:  # the instance is temporary: its matrix is copied
+            seen.append(Draw(instance.matrix_world.copy(), instance.parent.original.name
+                             if instance.is_instance else ""))
+    return found
+
+
+def compute(obj: bpy.types.Object, matrix_world: Matrix, depsgraph, lighting: Lighting,
+            shading: str, target: str, color_space: str, image_size: int,
+            skipped: list[str]) -> tuple[Result | None, bool]:
+    """One object's colours, lit where ``matrix_world`` draws it, ready to store, or None
+    (skipped, with the reason in ``skipped``); and whether clamping to 0..1 changed
+    them."""
     evaluated = obj.evaluated_get(depsgraph)
     mesh = evaluated.data
     if target == "COLOR_ATTRIBUTE" and (len(mesh.loops), len(mesh.polygons)) != (
@@ -173,7 +195,7 @@ def compute(obj: bpy.types.Object, depsgraph, lighting: Lighting, shading: str,
     if uv_map and uv_map not in mesh.uv_layers:
         skipped.append(f"'{obj.name}': its modifiers remove the UV map '{uv_map}'")
         return None, False
-    geometry = Geometry.read(evaluated, mesh)
+    geometry = Geometry.read(mesh, matrix_world)
     if target == "IMAGE":
         sides = [_texel_colors(lighting, obj, mesh, geometry, uv_map, image_size)]
     else:

@@ -537,3 +537,55 @@ def test_bake_lights_with_the_lights_that_render_at_this_frame_in_this_view_laye
             view_axis=np.array(cam.matrix_world.col[2][:3]), lights=[no_diffuse],
             material=_ref_material(material), scene=scene_ref)
     assert np.abs(_colors(obj.data, "GL Bake") - expected).max() <= TOLERANCE
+
+
+def _instanced_asset(obj, location, rotation) -> bpy.types.Object:
+    """Move ``obj`` into a collection 'Asset' drawn by an Empty at ``location``."""
+    scene = bpy.context.scene
+    asset = bpy.data.collections.new("Asset")
+    scene.collection.children.link(asset)
+    asset.objects.link(obj)
+    scene.collection.objects.unlink(obj)
+    empty = _link(bpy.data.objects.new("Asset instance", None))
+    empty.instance_type, empty.instance_collection = "COLLECTION", asset
+    empty.location, empty.rotation_euler = location, rotation
+    return empty
+
+
+def test_an_object_drawn_only_by_a_collection_instance_is_baked_where_it_is_drawn(gl):
+    """The asset workflow: the asset's collection is excluded from the view layer and an
+    Empty draws it; the live look lights it where the Empty draws it, and so does the bake
+    (for GL, each drawn copy is its own vertex array)."""
+    obj, cam, lights, materials, scene_ref = _scene("GOURAUD")
+    empty = _instanced_asset(obj, (0.4, 1.5, -0.3), (0.0, 0.0, 0.7))
+    bpy.context.view_layer.layer_collection.children["Asset"].exclude = True
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    scene = bpy.context.scene
+    exact_render.set_up_exact_cycles(scene, 48, 36)
+    live = exact_render.render(scene)
+    report = gl.addon.bake.bake(scene)
+    assert report.objects == [obj.name] and not report.warnings
+    baked = exact_render.render(scene)
+    assert live.covered.sum() > 200 and np.array_equal(live.covered, baked.covered)
+    assert np.abs(live.color[live.covered] - baked.color[live.covered]).max() <= TOLERANCE
+    points, normals, material_index = _corner_data(obj.data)
+    m = np.array(empty.matrix_world @ obj.matrix_world)
+    points = points @ m[:3, :3].T + m[:3, 3]
+    normals = normals @ np.linalg.inv(m[:3, :3])
+    expected = _expected(points, normals, material_index, False, cam, lights, materials,
+                         scene_ref)
+    assert np.abs(_colors(obj.data, "GL Bake") - expected).max() <= TOLERANCE
+    assert np.abs(expected - _corner_reference(obj, cam, lights, materials, scene_ref)
+                  ).max() > 0.05  # lit where it stands, the bake would be wrong
+
+
+def test_an_object_drawn_twice_is_baked_where_it_stands_with_a_warning(gl):
+    obj, cam, lights, materials, scene_ref = _scene("GOURAUD")
+    _instanced_asset(obj, (0.4, 1.5, -0.3), (0.0, 0.0, 0.7))
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    report = gl.addon.bake.bake(bpy.context.scene)
+    assert report.objects == [obj.name]
+    assert any(f"'{obj.name}' is drawn 2 times" in w and "'Asset instance'" in w
+               for w in report.warnings), report.warnings
+    expected = _corner_reference(obj, cam, lights, materials, scene_ref)
+    assert np.abs(_colors(obj.data, "GL Bake") - expected).max() <= TOLERANCE
