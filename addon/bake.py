@@ -74,9 +74,11 @@ def _candidates(scene: bpy.types.Scene, selected: list[bpy.types.Object] | None,
     lit = look.applied_objects(scene)[1]
     problems = []
     if selected is None:
-        objects = [o for o in lit if o.type == "MESH"]
+        objects = [o for o in lit if o.type == "MESH" and o.data.polygons]
         skipped += [f"'{o.name}' is a {o.type.lower()} object: convert it to a mesh to bake "
                     "its look" for o in lit if o.type != "MESH"]
+        skipped += [f"'{o.name}' has no faces: nothing to bake" for o in lit
+                    if o.type == "MESH" and not o.data.polygons]
     else:
         lit_ids = {o.as_pointer() for o in lit}
         objects = []
@@ -85,6 +87,8 @@ def _candidates(scene: bpy.types.Scene, selected: list[bpy.types.Object] | None,
                 problems.append(f"'{obj.name}' is a {obj.type.lower()} object, not a mesh")
             elif obj.type == "MESH" and obj.as_pointer() not in lit_ids:
                 problems.append(f"'{obj.name}' has no GL look (apply it first)")
+            elif obj.type == "MESH" and not obj.data.polygons:
+                problems.append(f"'{obj.name}' has no faces to bake")
             elif obj.type == "MESH":
                 objects.append(obj)
     users: dict[int, list[str]] = {}

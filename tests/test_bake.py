@@ -589,3 +589,22 @@ def test_an_object_drawn_twice_is_baked_where_it_stands_with_a_warning(gl):
                for w in report.warnings), report.warnings
     expected = _corner_reference(obj, cam, lights, materials, scene_ref)
     assert np.abs(_colors(obj.data, "GL Bake") - expected).max() <= TOLERANCE
+
+
+def test_a_mesh_without_faces_is_left_out_with_a_note(gl):
+    """Edges only (a guide, a wire): nothing to colour, and no UV map to refuse."""
+    obj, _cam, _lights, materials, _scene_ref = _scene("GOURAUD")
+    obj.data.uv_layers.new(name="UVMap")
+    mesh = bpy.data.meshes.new("Wire")
+    mesh.from_pydata([(0, 0, 0), (1, 0, 0), (1, 1, 0)], [(0, 1), (1, 2)], [])
+    mesh.materials.append(materials[0])
+    wire = _link(bpy.data.objects.new("Wire", mesh))
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    for target in ("IMAGE", "COLOR_ATTRIBUTE"):
+        report = gl.addon.bake.bake(bpy.context.scene, target=target, image_size=16)
+        assert report.objects == [obj.name]
+        assert any("'Wire' has no faces" in s for s in report.skipped), report.skipped
+    assert "GL Bake" not in mesh.attributes and "gl_lighting_bake" not in mesh
+    for o in bpy.context.scene.objects:
+        o.select_set(o == wire)
+    _assert_refused(["'Wire' has no faces"], selected_only=True)
