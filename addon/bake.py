@@ -205,6 +205,7 @@ class Bake:
         self.shadings = look.object_shadings(scene, self.objects)[0]
         self.lighting = bake_compute.Lighting.read(scene)
         self.depsgraph = bpy.context.evaluated_depsgraph_get()
+        self.copies: dict[int, str] = {}  # object → a warning if baked: drawn several times
         self.matrices = self._placed()
         self.results: list[bake_compute.Result] = []
         self.clamped: list[str] = []
@@ -214,7 +215,7 @@ class Bake:
         """Where each object is lit: where it is drawn, as the live look lights each drawn
         copy (an object only a collection instance draws, its collection excluded, is lit
         there). One drawn several times has one set of colours: lit where it stands (or
-        its first instance draws it), with a warning."""
+        its first instance draws it), with a warning (``copies``)."""
         matrices = {o.as_pointer(): o.matrix_world.copy() for o in self.objects}
         instanced = look.instanced_objects(self.scene)
         if not instanced.intersection(matrices):  # the walk below costs 0.5 ms an object
@@ -232,7 +233,7 @@ class Bake:
                 by = sorted({d.instancer for d in seen if d.instancer})
                 where = "where it stands" if chosen is None else \
                     f"where '{chosen.instancer}' draws it"
-                self.report.warnings.append(
+                self.copies[obj.as_pointer()] = (
                     f"'{obj.name}' is drawn {len(seen)} times (by "
                     f"{', '.join(repr(n) for n in by)}{' and itself' if own else ''}): its "
                     f"one set of colours is lit {where}, and every copy shows it (make the "
@@ -259,6 +260,8 @@ class Bake:
                                                self.report.skipped)
         if result is not None:
             self.results.append(result)
+            if obj.as_pointer() in self.copies:
+                self.report.warnings.append(self.copies[obj.as_pointer()])
         if clamped:
             self.clamped.append(obj.name)
         self.done += 1

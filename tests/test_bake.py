@@ -582,11 +582,16 @@ def test_an_object_drawn_only_by_a_collection_instance_is_baked_where_it_is_draw
 def test_an_object_drawn_twice_is_baked_where_it_stands_with_a_warning(gl):
     obj, cam, lights, materials, scene_ref = _scene("GOURAUD")
     _instanced_asset(obj, (0.4, 1.5, -0.3), (0.0, 0.0, 0.7))
+    arrayed = bpy.data.objects.new("Arrayed", obj.data.copy())
+    arrayed.modifiers.new("Array", "ARRAY")
+    bpy.data.collections["Asset"].objects.link(arrayed)
     assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
     report = gl.addon.bake.bake(bpy.context.scene)
     assert report.objects == [obj.name]
-    assert any(f"'{obj.name}' is drawn 2 times" in w and "'Asset instance'" in w
+    assert any(f"'{obj.name}' is drawn 2 times (by 'Asset instance' and itself)" in w
                for w in report.warnings), report.warnings
+    assert any("'Arrayed': its modifiers change the topology" in s for s in report.skipped)
+    assert not any("'Arrayed' is drawn" in w for w in report.warnings)  # skipped: no colours
     expected = _corner_reference(obj, cam, lights, materials, scene_ref)
     assert np.abs(_colors(obj.data, "GL Bake") - expected).max() <= TOLERANCE
 
