@@ -131,12 +131,20 @@ def new_owned(material: bpy.types.Material, role: str, bl_idname: str,
     return node
 
 
-def _remove_owned_drivers(tree: bpy.types.NodeTree, nodes) -> None:
-    if tree.animation_data is None:
+def _remove_owned_drivers(material: bpy.types.Material, nodes) -> None:
+    """Remove the drivers of our ``nodes``; animation data left empty that the tree did not
+    have before Apply goes too (Phong drives the model group, Flat/Gouraud do not: a round
+    trip leaves the tree as it was)."""
+    tree = material.node_tree
+    animation = tree.animation_data
+    if animation is None:
         return
     prefixes = tuple(f'nodes["{n.name}"]' for n in nodes)
-    for fcurve in [fc for fc in tree.animation_data.drivers if fc.data_path.startswith(prefixes)]:
-        tree.animation_data.drivers.remove(fcurve)
+    for fcurve in [fc for fc in animation.drivers if fc.data_path.startswith(prefixes)]:
+        animation.drivers.remove(fcurve)
+    if not material[BACKUP]["had_animation"] and not animation.drivers \
+            and animation.action is None:
+        tree.animation_data_clear()
 
 
 def _input_names(group: bpy.types.NodeTree | None) -> list[str]:
@@ -173,7 +181,7 @@ def _sync_role(material: bpy.types.Material, nodes: dict, role: str, bl_idname: 
     tree = material.node_tree
     node = nodes.get(role)
     if node is not None and not needed:
-        _remove_owned_drivers(tree, (node,))
+        _remove_owned_drivers(material, (node,))
         tree.nodes.remove(node)
         nodes.pop(role)
         return None
@@ -237,7 +245,7 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
     keep_drivers = model_group is not None and _fully_driven(tree, group) \
         and _input_names(group.node_tree) == _input_names(model_group)
     if not keep_drivers:
-        _remove_owned_drivers(tree, (group,))
+        _remove_owned_drivers(material, (group,))
     primary = model_group or vertex_group
     if group.node_tree is not primary:
         group.node_tree = primary
@@ -313,7 +321,7 @@ def revert(material: bpy.types.Material) -> None:
     tree = material.node_tree
     if tree is not None:
         nodes = list(owned_nodes(material).values())
-        _remove_owned_drivers(tree, nodes)
+        _remove_owned_drivers(material, nodes)
         for node in nodes:
             tree.nodes.remove(node)
         for name, target in record["targets"].items():
@@ -325,9 +333,6 @@ def revert(material: bpy.types.Material) -> None:
         active = tree.nodes.get(record["active_node"])
         if active is not None:
             tree.nodes.active = active
-        if not record["had_animation"] and tree.animation_data is not None \
-                and not tree.animation_data.drivers and tree.animation_data.action is None:
-            tree.animation_data_clear()
     sampling = record.get("emission_sampling", "")
     if sampling:
         material.cycles.emission_sampling = sampling

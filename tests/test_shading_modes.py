@@ -205,6 +205,20 @@ def test_switching_back_to_phong_removes_the_modifier_and_vertex_groups(gl):
     assert not any(n.endswith((".001", ".002")) for n in names)
 
 
+def test_switching_to_phong_and_back_leaves_the_materials_as_they_were(gl):
+    """Phong drives the model group's inputs in the material tree, Gouraud does not: the
+    round trip (as Compare makes it) leaves no empty animation data on the trees."""
+    import tree_dump as td
+
+    _scene("GOURAUD")
+    td.settle()
+    before = td.dump_file()["materials"]
+    assert bpy.ops.gl_lighting.set_shading(mode="PHONG") == {"FINISHED"}
+    assert bpy.ops.gl_lighting.set_shading(mode="GOURAUD") == {"FINISHED"}
+    td.settle()
+    td.assert_same(before, td.dump_file()["materials"], "the materials after Phong and back")
+
+
 def test_rendered_gouraud_pixel_is_barycentric_interpolation(gl):
     """Cycles interpolates the corner colours linearly over each triangle: the pixel at
     hit point P equals Σ λ_k c_k with λ the barycentric coordinates of P."""
