@@ -17,7 +17,7 @@ import bpy
 import numpy as np
 from mathutils import Matrix
 
-from . import bake_compute, bake_nodes, baked_data, look, material_tree, stepped
+from . import bake_compute, bake_nodes, baked_data, drawn, look, material_tree, stepped
 from .reporting import Outcome
 
 TARGETS = ("COLOR_ATTRIBUTE", "IMAGE")
@@ -220,9 +220,9 @@ class Bake:
         instanced = look.instanced_objects(self.scene)
         if not instanced.intersection(matrices):  # the walk below costs 0.5 ms an object
             return matrices
-        drawn = bake_compute.draws(self.objects, self.depsgraph)
+        found = drawn.draws(self.objects, self.depsgraph)
         for obj in self.objects:
-            seen = drawn[obj.as_pointer()]
+            seen = found[obj.as_pointer()]
             own = [d for d in seen if not d.instancer]
             if not seen or own:  # not drawn in the viewport (hidden there) or drawn itself
                 chosen = None

@@ -156,26 +156,6 @@ def _texel_colors(lighting: Lighting, obj: bpy.types.Object, mesh: bpy.types.Mes
     return bake_math.pad(image.reshape(size, size, 3), covered.reshape(size, size))
 
 
-@dataclass(frozen=True)
-class Draw:
-    """One place where an object is drawn."""
-
-    matrix_world: Matrix
-    instancer: str  # the object drawing it as an instance (a collection-instance Empty), or ""
-
-
-def draws(objects: list[bpy.types.Object], depsgraph) -> dict[int, list[Draw]]:
-    """Where the depsgraph draws each of ``objects`` (by pointer): itself, and as each
-    instance (of a collection, Geometry Nodes, particles)."""
-    found: dict[int, list[Draw]] = {o.as_pointer(): [] for o in objects}
-    for instance in depsgraph.object_instances:
-        seen = found.get(instance.object.original.as_pointer())
-        if seen is not None:  # the instance is temporary: its matrix is copied
-            seen.append(Draw(instance.matrix_world.copy(), instance.parent.original.name
-                             if instance.is_instance else ""))
-    return found
-
-
 def compute(obj: bpy.types.Object, matrix_world: Matrix, depsgraph, lighting: Lighting,
             shading: str, target: str, color_space: str, image_size: int,
             skipped: list[str]) -> tuple[Result | None, bool]:

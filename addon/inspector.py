@@ -24,7 +24,7 @@ from mathutils.bvhtree import BVHTree
 
 from ..node_groups.equation import numpy_shading
 from ..node_groups.equation.parameters import SCENE_PARAMETERS, by_name
-from . import culling, look, material_tree, scene_reader, scene_values, storage
+from . import culling, drawn, look, material_tree, scene_reader, scene_values, storage
 
 RESULT_KEY = "gl_lighting_inspection"  # scene custom property: the last inspection, as JSON
 FAR_FRACTION = 0.1
@@ -124,10 +124,13 @@ def _barycentric(p: Vector, a: Vector, b: Vector, c: Vector) -> tuple[float, flo
     return 1.0 - v - w, v, w
 
 
-def _instanced(obj: bpy.types.Object) -> bool:
-    """Whether Cycles renders the object's mesh as an instance: its data is shared and no
-    modifier makes it the object's own."""
-    return obj.data.users > 1 and not any(m.show_render for m in obj.modifiers)
+def _instanced(obj: bpy.types.Object, depsgraph: bpy.types.Depsgraph) -> bool:
+    """Whether Cycles renders the object's mesh as an instance (it moves a geometry only
+    one object renders to world space): the object is drawn more than once (itself and
+    collection instances, which share its evaluated mesh, modifiers and all), or its data
+    is shared and no modifier makes it the object's own."""
+    shared = obj.data.users > 1 and not any(m.show_render for m in obj.modifiers)
+    return shared or len(drawn.draws([obj], depsgraph)[obj.as_pointer()]) > 1
 
 
 def _nearest(depsgraph: bpy.types.Depsgraph, obj: bpy.types.Object, location: Vector) -> _Hit:
@@ -160,7 +163,7 @@ def _nearest(depsgraph: bpy.types.Depsgraph, obj: bpy.types.Object, location: Ve
         # the normal matrix and normalized, then interpolated; an instanced mesh (shared
         # data) is interpolated in object space and then transformed. The two differ under
         # non-uniform scale (measured: 6e-4).
-        if _instanced(obj):
+        if _instanced(obj, depsgraph):
             smooth = normal_matrix @ sum((n * w for n, w in zip(corners, weights,
                                                                 strict=True)), Vector())
         else:

@@ -349,3 +349,29 @@ def test_objects_sharing_a_scaled_mesh(gl):
         assert result["object"] == obj.name
         assert np.abs(np.array(result["normal"]) - facts["normal"][index]).max() < 1e-4
         assert np.abs(np.array(result["color"]) - facts["color"][index]).max() < 1e-4
+
+
+def test_an_object_a_collection_instance_also_draws(gl):
+    """Drawn itself and by an Empty (out of view), the mesh is one geometry of two Cycles
+    objects, instanced: interpolated in object space (world space: up to 0.15 off here)."""
+    s = GLScene(64, 48)
+    s.camera((0.0, -8.0, 0.5), lens=50.0)
+    material = s.material("Mat", ambient=0.1, diffuse=(0.7, 0.6, 0.5), specular=0.6,
+                          shininess=15.0)
+    ball = s.sphere("Ball", material, rotation_deg=(30, 0, 20), scale=(1.4, 0.4, 0.8),
+                    segments=12, rings=6).obj
+    asset = bpy.data.collections.new("Asset")
+    s.scene.collection.children.link(asset)
+    asset.objects.link(ball)
+    s.scene.collection.objects.unlink(ball)
+    empty = bpy.data.objects.new("Asset instance", None)
+    empty.instance_type, empty.instance_collection = "COLLECTION", asset
+    empty.location = (0.0, 30.0, 0.0)
+    s.scene.collection.objects.link(empty)
+    s.light("POINT", (3.0, -2.5, 1.5), name="Key")
+    s.apply()
+    facts = _pixel_facts(s, s.render())
+    for index in range(0, len(facts["position"]), 23):
+        result = _inspect(s, facts["position"][index])
+        assert np.abs(np.array(result["normal"]) - facts["normal"][index]).max() < 1e-4
+        assert np.abs(np.array(result["color"]) - facts["color"][index]).max() < 1e-4
