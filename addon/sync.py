@@ -34,6 +34,9 @@ def signature(scene: bpy.types.Scene) -> object:
             tuple((s.name, s.mode, s.visibility) for s in reading.sources),
             tuple(sorted(shadings.items())), shading.placement.key(),
             scene.gl_lighting.term_passes,
+            # a view layer added later needs the passes' AOVs (``passes.add``)
+            tuple(layer.name for layer in scene.view_layers)
+            if scene.gl_lighting.term_passes else (),
             tuple(sorted(planned.items())),
             tuple(sorted(look.with_users_elsewhere(materials, objects))),
             tuple(look.unreadable_values(scene, reading, materials)))

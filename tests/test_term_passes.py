@@ -211,6 +211,20 @@ def test_apply_toggle_and_revert_touch_only_their_own_aovs(gl):
     td.assert_same(before, td.dump_file())
 
 
+def test_a_view_layer_added_while_applied_gets_the_passes(gl):
+    """A view layer made for compositing after Apply renders the passes too (the material
+    writes them by name: a view layer without the AOVs drops them)."""
+    s = _simple_scene()
+    scene = s.scene
+    scene.gl_lighting.term_passes = True
+    s.apply()
+    later = scene.view_layers.new("Later")
+    bpy.context.view_layer.update()
+    assert set(PASSES.values()) <= {name for name, _ in _aovs(later)}
+    assert bpy.ops.gl_lighting.revert() == {"FINISHED"}
+    assert _aovs(later) == [] and ADDED not in later
+
+
 def test_passes_off_leave_the_tree_as_without_them(gl):
     s = _simple_scene()
     s.apply()
