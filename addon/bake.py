@@ -23,6 +23,7 @@ from .reporting import Outcome
 TARGETS = ("COLOR_ATTRIBUTE", "IMAGE")
 COLOR_SPACES = ("AS_IS", "DISPLAY")
 IMAGE_SIZES = (8, 16384)
+MAX_NAME_BYTES = 67  # the longest attribute name Blender keeps (4.2 and 5.0, measured)
 IMAGE_PREFIX = "GL Bake "
 BACK_SUFFIX = " Back"
 GEOMETRY_TYPES = {"CURVE", "SURFACE", "META", "FONT", "CURVES", "POINTCLOUD", "VOLUME",
@@ -61,6 +62,12 @@ def _check_options(target: str, name: str, color_space: str, image_size: int) ->
                         f"not {color_space!r}")
     if target == "COLOR_ATTRIBUTE" and not name.strip():
         problems.append("the attribute name is empty")
+    elif target == "COLOR_ATTRIBUTE" and name.startswith("."):
+        problems.append(f"the attribute name {name!r} begins with '.', which marks "
+                        "Blender's internal attributes (hidden in the interface)")
+    elif target == "COLOR_ATTRIBUTE" and len((name + BACK_SUFFIX).encode()) > MAX_NAME_BYTES:
+        problems.append(f"the attribute name is too long: with '{BACK_SUFFIX}' (the back "
+                        f"side's) it must fit in Blender's {MAX_NAME_BYTES} bytes")
     if target == "IMAGE" and not IMAGE_SIZES[0] <= image_size <= IMAGE_SIZES[1]:
         problems.append(f"image_size {image_size} is out of range "
                         f"({IMAGE_SIZES[0]}–{IMAGE_SIZES[1]})")

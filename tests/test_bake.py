@@ -388,6 +388,10 @@ def test_bad_input_is_reported_at_once_and_changes_nothing(gl):
     painted = obj.data.color_attributes.new("Paint", "FLOAT_COLOR", "CORNER")
     painted.data[0].color = (0.1, 0.2, 0.3, 1.0)
     _assert_refused(["attribute 'Paint' that no bake made"], name="Paint")
+    _assert_refused(["begins with '.'"], name=".hidden")
+    _assert_refused(["too long", "67 bytes"], name="é" * 32)  # 64 bytes, 69 with ' Back'
+    assert bpy.ops.gl_lighting.bake(name="é" * 31) == {"FINISHED"}  # 67 with ' Back'
+    assert "é" * 31 in obj.data.color_attributes
 
 
 def test_a_linked_mesh_is_refused(gl, tmp_path):
