@@ -17,6 +17,7 @@ import bpy
 import numpy as np
 from mathutils import Matrix
 
+from ..node_groups.group_sockets import fit_name
 from . import bake_compute, bake_nodes, baked_data, drawn, look, material_tree, stepped
 from .reporting import Outcome
 
@@ -50,7 +51,9 @@ class BakeOutcome(Outcome):
 
 
 def image_name(obj: bpy.types.Object) -> str:
-    return IMAGE_PREFIX + obj.name
+    """``GL Bake <object>``, shortened with a digest where Blender would cut it (found again
+    by the same name, never another object's)."""
+    return fit_name(IMAGE_PREFIX, obj.name)
 
 
 def _check_options(target: str, name: str, color_space: str, image_size: int) -> list[str]:

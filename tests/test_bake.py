@@ -199,6 +199,18 @@ def test_baking_twice_replaces(gl):
         assert not any(n[-4:-3] == "." and n[-3:].isdigit() for n in nodes), nodes
 
 
+def test_an_object_with_a_long_name_bakes_one_image_that_revert_removes(gl):
+    obj, *_ = _scene("GOURAUD")
+    obj.name = "B" * 250  # Blender keeps 63 bytes of it on 4.2, 255 on 5.0
+    obj.data.uv_layers.new(name="UVMap")
+    for _ in range(2):
+        assert bpy.ops.gl_lighting.bake(target="IMAGE", image_size=16) == {"FINISHED"}
+    images = [i.name for i in bpy.data.images if i.name.startswith("GL Bake")]
+    assert len(images) == 1 and images[0].startswith("GL Bake BBB"), images
+    assert bpy.ops.gl_lighting.revert() == {"FINISHED"}
+    assert not any(i.name.startswith("GL Bake") for i in bpy.data.images)
+
+
 def _plane_scene(size: float = 3.0):
     """A rotated, non-uniformly scaled plane whose UV map is its own x, y on [0, 1]², lit by
     a spot and a point light, with a specular material, seen by the camera."""
