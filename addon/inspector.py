@@ -129,8 +129,11 @@ def _instanced(obj: bpy.types.Object, depsgraph: bpy.types.Depsgraph) -> bool:
     one object renders to world space): the object is drawn more than once (itself and
     collection instances, which share its evaluated mesh, modifiers and all), or its data
     is shared and no modifier makes it the object's own."""
-    shared = obj.data.users > 1 and not any(m.show_render for m in obj.modifiers)
-    return shared or len(drawn.draws([obj], depsgraph)[obj.as_pointer()]) > 1
+    if obj.data.users > 1 and not any(m.show_render for m in obj.modifiers):
+        return True
+    if obj.as_pointer() not in look.instanced_objects(depsgraph.scene.original):
+        return False  # the walk below costs 0.5 ms an object
+    return len(drawn.draws([obj], depsgraph)[obj.as_pointer()]) > 1
 
 
 def _nearest(depsgraph: bpy.types.Depsgraph, obj: bpy.types.Object, location: Vector) -> _Hit:
