@@ -13,7 +13,7 @@ import numpy as np
 from mathutils import Matrix
 
 from ..node_groups.equation import bake_math, model, numpy_shading
-from . import scene_reader, scene_values
+from . import drawn, scene_reader, scene_values
 
 
 @dataclass
@@ -163,6 +163,9 @@ def compute(obj: bpy.types.Object, matrix_world: Matrix, depsgraph, lighting: Li
     (skipped, with the reason in ``skipped``); and whether clamping to 0..1 changed
     them."""
     evaluated = obj.evaluated_get(depsgraph)
+    if not evaluated.is_evaluated:  # its own data: no modifiers, no shape keys
+        skipped.append(f"'{obj.name}' is {drawn.NOT_EVALUATED}: enable it there to bake it")
+        return None, False
     mesh = evaluated.data
     if target == "COLOR_ATTRIBUTE" and (len(mesh.loops), len(mesh.polygons)) != (
             len(obj.data.loops), len(obj.data.polygons)):

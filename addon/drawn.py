@@ -10,6 +10,11 @@ from dataclasses import dataclass
 import bpy
 from mathutils import Matrix
 
+# Why an object's evaluated shape is not at hand (the viewport's depsgraph leaves it
+# out), though renders show it.
+NOT_EVALUATED = ("disabled in viewports (itself or a collection of it), where Blender "
+                 "does not evaluate its modifiers and shape keys")
+
 
 @dataclass(frozen=True)
 class Draw:

@@ -138,6 +138,9 @@ def _instanced(obj: bpy.types.Object, depsgraph: bpy.types.Depsgraph) -> bool:
 
 def _nearest(depsgraph: bpy.types.Depsgraph, obj: bpy.types.Object, location: Vector) -> _Hit:
     evaluated = obj.evaluated_get(depsgraph)
+    if not evaluated.is_evaluated:
+        raise InspectionError(f"'{obj.name}' is {drawn.NOT_EVALUATED}: enable it "
+                              "there to inspect it")
     mesh = evaluated.to_mesh()
     try:
         mesh.calc_loop_triangles()

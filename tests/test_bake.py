@@ -629,3 +629,18 @@ def test_a_mesh_without_faces_is_left_out_with_a_note(gl):
     for o in bpy.context.scene.objects:
         o.select_set(o == wire)
     _assert_refused(["'Wire' has no faces"], selected_only=True)
+
+
+def test_an_object_disabled_in_viewports_is_left_out_with_a_note(gl):
+    """Blender evaluates it for renders only: the viewport's depsgraph has no displaced
+    shape to light (the bake lit the undisplaced mesh, 0.24 off the render here)."""
+    obj, *_ = _scene("GOURAUD")
+    displace = obj.modifiers.new("Displace", "DISPLACE")
+    displace.strength = 0.5
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    obj.hide_viewport = True
+    report = gl.addon.bake.bake(bpy.context.scene, image_size=16)
+    assert report.objects == []
+    assert any(f"'{obj.name}' is disabled in viewports" in s for s in report.skipped)
+    assert "GL Bake" not in obj.data.attributes
+

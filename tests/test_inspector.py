@@ -257,6 +257,9 @@ def test_bad_input_is_refused_clearly(gl):
 
     view_layer.objects.active = ball
     _refused(r"from 'Ball' \(more than 0.1 of its size", location=(0.0, -5.0, 0.0))
+    ball.hide_viewport = True  # not evaluated: its modifiers' surface is not at hand
+    _refused("'Ball' is disabled in viewports", location=(0.0, -1.0, 0.0))
+    ball.hide_viewport = False
 
     plain = s.material("Plain")
     other = s.sphere("Other", plain, location=(4.0, 0.0, 0.0))
