@@ -18,7 +18,16 @@ import numpy as np
 from mathutils import Matrix
 
 from ..node_groups.group_sockets import fit_name
-from . import bake_compute, bake_nodes, baked_data, drawn, look, material_tree, stepped
+from . import (
+    bake_compute,
+    bake_nodes,
+    baked_data,
+    drawn,
+    look,
+    material_tree,
+    scene_reader,
+    stepped,
+)
 from .reporting import Outcome
 
 TARGETS = ("COLOR_ATTRIBUTE", "IMAGE")
@@ -307,14 +316,22 @@ class Bake:
                 bake_nodes.show_attribute(material, name, back)
             else:
                 bake_nodes.show_image(material, result.image, result.uv_map)
-        unbaked = sorted({o.name for o in look.applied_objects(self.scene)[1]
-                          if o.as_pointer() not in baked
-                          and any(s.material and s.material.name_full in materials
-                                  for s in o.material_slots)})
+        lit = {o.as_pointer() for o in look.applied_objects(self.scene)[1]}
+        sharing = [o for o in scene_reader.scene_objects(self.scene)
+                   if o.as_pointer() not in baked and o.type in look.SURFACE_TYPES
+                   and any(s.material and s.material.name_full in materials
+                           for s in o.material_slots)]
+        unbaked = sorted(o.name for o in sharing if o.as_pointer() in lit)
         if unbaked:
             report.warnings.append(f"{', '.join(repr(n) for n in unbaked)} share a baked "
                                    "material but were not baked: they show it without the "
                                    "bake")
+        unlit = sorted(o.name for o in sharing if o.as_pointer() not in lit)
+        if unlit:
+            report.warnings.append(f"{', '.join(repr(n) for n in unlit)} share a baked "
+                                   "material without having the GL look: renders show their "
+                                   "own shader, a glTF export the baked material (the "
+                                   "exporter reads the active output only)")
         return report
 
 

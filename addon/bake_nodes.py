@@ -4,10 +4,12 @@ exporter recognises ``KHR_materials_unlit`` (with ``COLOR_0`` when the colour is
 Attribute, ``baseColorTexture`` when it is an Image Texture).
 
 The nodes are tagged like Apply's (``material_tree``), so Revert removes them and restores
-the outputs Apply recorded. With two-sided lighting the renderers pick front or back by
-facing through outputs of their own target (an output of the exact target wins over an
-All output); the exporter reads only the active output, which shows the front colour
-(glTF has one colour per vertex).
+the outputs Apply recorded. Where the renderers must show more than the exporter's colour,
+they read outputs of their own target (an output of the exact target wins over an All
+output): with two-sided lighting the front or back colour by facing, and on objects
+without the look that share the material the user's own shader, as the live look shows
+them. The exporter reads only the active output, which shows the front colour (glTF has
+one colour per vertex).
 """
 
 from __future__ import annotations
@@ -19,11 +21,12 @@ from . import material_tree
 from .material_tree import ROLE_BAKE_OUTPUT, is_owned, new_owned, owned_nodes
 
 ROLE_FRONT, ROLE_BACK, ROLE_FACING, ROLE_MIX = "bake_front", "bake_back", "bake_facing", "bake_mix"
-ROLE_IMAGE, ROLE_UV = "bake_image", "bake_uv"
+ROLE_IMAGE, ROLE_UV, ROLE_OWN = "bake_image", "bake_uv", "bake_own"
 RENDER_TARGETS = {"bake_output_cycles": "CYCLES", "bake_output_eevee": "EEVEE"}
 _NAMES = {ROLE_FRONT: "GL Bake Color", ROLE_BACK: "GL Bake Back Color",
           ROLE_FACING: "GL Bake Facing", ROLE_MIX: "GL Bake Front or Back",
           ROLE_IMAGE: "GL Bake Image", ROLE_UV: "GL Bake UV",
+          ROLE_OWN: "GL Bake or Own Surface",
           "bake_output_cycles": "GL Bake Output (Cycles)",
           "bake_output_eevee": "GL Bake Output (EEVEE)"}
 
@@ -63,6 +66,38 @@ def _show(material: bpy.types.Material, color: bpy.types.NodeSocket, x: float,
     output.is_active_output = True
 
 
+def _render_outputs(material: bpy.types.Material, color: bpy.types.NodeSocket, x: float,
+                    y: float) -> None:
+    """Cycles' and EEVEE's outputs: ``color`` on objects with the look; where objects
+    without it share the material, what the look's output gives them (the user's shader)."""
+    tree = material.node_tree
+    nodes = owned_nodes(material)
+    own, look_output = nodes.get(material_tree.ROLE_OWN_SURFACE), nodes[material_tree.ROLE_OUTPUT]
+    surface = color
+    if own is not None:
+        mix = _node(material, ROLE_OWN, "ShaderNodeMixShader", x + 250.0, y - 450.0)
+        tree.links.new(nodes[material_tree.ROLE_FLAG].outputs["Fac"], mix.inputs["Fac"])
+        if own.inputs[1].is_linked:
+            tree.links.new(own.inputs[1].links[0].from_socket, mix.inputs[1])
+        tree.links.new(color, mix.inputs[2])
+        surface = mix.outputs[0]
+    for k, (role, target) in enumerate(RENDER_TARGETS.items()):
+        output = _node(material, role, "ShaderNodeOutputMaterial", x + 500.0, y - 150.0 * (k + 1))
+        output.target = target
+        tree.links.new(surface, output.inputs["Surface"])
+        for name in ("Volume", "Displacement"):  # the user's, on objects without the look
+            if look_output.inputs[name].is_linked:
+                tree.links.new(look_output.inputs[name].links[0].from_socket,
+                               output.inputs[name])
+    # A new output may have taken the active flag: the exporter reads the active one.
+    owned_nodes(material)[ROLE_BAKE_OUTPUT].is_active_output = True
+
+
+def _keeps_own(material: bpy.types.Material) -> bool:
+    """Whether objects without the look share the material (they show the user's shader)."""
+    return material_tree.ROLE_OWN_SURFACE in owned_nodes(material)
+
+
 def show_attribute(material: bpy.types.Material, front: str, back: str | None) -> None:
     """The colour attribute ``front`` (``back`` on back faces, if given), unlit."""
     remove(material)
@@ -72,6 +107,8 @@ def show_attribute(material: bpy.types.Material, front: str, back: str | None) -
     front_node.layer_name = front
     _show(material, front_node.outputs["Color"], x, y)
     if back is None:
+        if _keeps_own(material):
+            _render_outputs(material, front_node.outputs["Color"], x, y)
         return
     back_node = _node(material, ROLE_BACK, "ShaderNodeVertexColor", x, y - 150.0)
     back_node.layer_name = back
@@ -79,12 +116,7 @@ def show_attribute(material: bpy.types.Material, front: str, back: str | None) -
     mix = _node(material, ROLE_MIX, "ShaderNodeMix", x + 250.0, y - 150.0)
     result = mix_colors(tree, mix, facing.outputs["Backfacing"], front_node.outputs["Color"],
                         back_node.outputs["Color"])
-    for k, (role, target) in enumerate(RENDER_TARGETS.items()):
-        output = _node(material, role, "ShaderNodeOutputMaterial", x + 500.0, y - 150.0 * (k + 1))
-        output.target = target
-        tree.links.new(result, output.inputs["Surface"])
-    # A new output may have taken the active flag: the exporter reads the active one.
-    owned_nodes(material)[ROLE_BAKE_OUTPUT].is_active_output = True
+    _render_outputs(material, result, x, y)
 
 
 def show_image(material: bpy.types.Material, image: bpy.types.Image, uv_map: str) -> None:
@@ -99,3 +131,5 @@ def show_image(material: bpy.types.Material, image: bpy.types.Image, uv_map: str
     texture.interpolation = "Linear"
     tree.links.new(uv.outputs["UV"], texture.inputs["Vector"])
     _show(material, texture.outputs["Color"], x, y)
+    if _keeps_own(material):
+        _render_outputs(material, texture.outputs["Color"], x, y)

@@ -644,3 +644,36 @@ def test_an_object_disabled_in_viewports_is_left_out_with_a_note(gl):
     assert any(f"'{obj.name}' is disabled in viewports" in s for s in report.skipped)
     assert "GL Bake" not in obj.data.attributes
 
+
+
+@pytest.mark.parametrize("two_sided", [False, True])
+def test_an_object_without_the_look_keeps_its_shader_in_a_baked_material(gl, two_sided):
+    """Apply to the selection only: an object without the look that shares the material
+    renders the user's shader, before the bake and after it (it turned black: the bake's
+    output read a colour attribute it does not have), while the exporter still reads the
+    baked colour straight into the active output."""
+    obj, *_ = _scene("GOURAUD", two_sided)
+    assert bpy.ops.gl_lighting.revert() == {"FINISHED"}
+    other = _link(bpy.data.objects.new("Other", obj.data.copy()))  # same materials
+    obj.location.x -= 1.3
+    other.location.x += 1.3
+    for o in bpy.context.scene.objects:
+        o.select_set(o == obj)
+    assert bpy.ops.gl_lighting.apply(selected_only=True) == {"FINISHED"}
+    scene = bpy.context.scene
+    exact_render.set_up_exact_cycles(scene, 64, 36)
+    live = exact_render.render(scene)
+    report = gl.addon.bake.bake(scene)
+    assert report.objects == [obj.name]
+    assert any("'Other' share a baked material without having the GL look" in w
+               for w in report.warnings), report.warnings
+    baked = exact_render.render(scene)
+    x = live.position[..., 0]
+    for side in (live.covered & (x < -0.3), live.covered & (x > 0.3)):
+        assert side.sum() > 200
+        assert np.abs(live.color[side] - baked.color[side]).max() <= TOLERANCE
+    for material in (s.material for s in obj.material_slots):
+        active = next(n for n in material.node_tree.nodes
+                      if n.bl_idname == "ShaderNodeOutputMaterial" and n.is_active_output)
+        assert active.target == "ALL"
+        assert active.inputs["Surface"].links[0].from_node.bl_idname == "ShaderNodeVertexColor"
