@@ -231,6 +231,9 @@ def inspect(context: bpy.types.Context, obj: bpy.types.Object | None,
     if not material_tree.is_applied(material):
         raise InspectionError(f"material '{material.name}' does not carry the GL look: "
                               "apply it first")
+    if obj.as_pointer() not in {o.as_pointer() for o in look.applied_objects(scene)[1]}:
+        raise InspectionError(f"'{obj.name}' does not have the GL look (it renders its own "
+                              "shader): apply it to the object first")
 
     settings = scene.gl_lighting
     reading = scene_reader.read_scene(scene)

@@ -261,6 +261,13 @@ def test_bad_input_is_refused_clearly(gl):
     _refused("'Ball' is disabled in viewports", location=(0.0, -1.0, 0.0))
     ball.hide_viewport = False
 
+    unlit = bpy.data.objects.new("Unlit", ball.data)  # the look's material, not the look
+    s.scene.collection.objects.link(unlit)
+    td.settle()  # the live look gives the material the user's shader for it
+    view_layer.objects.active = unlit
+    _refused("'Unlit' does not have the GL look", location=(0.0, -1.0, 0.0))
+    s.scene.collection.objects.unlink(unlit)
+
     plain = s.material("Plain")
     other = s.sphere("Other", plain, location=(4.0, 0.0, 0.0))
     view_layer.objects.active = other.obj
