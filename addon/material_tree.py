@@ -49,6 +49,10 @@ NODE_NAMES = {ROLE_GROUP: "GL Lighting", ROLE_EMISSION: "GL Lighting Emission",
 # AOV Output nodes of the term passes, one per pass: role "aov <field>".
 AOV_ROLES = {f"aov {field}": name for field, name in TERM_PASSES.items()}
 NODE_NAMES |= {role: f"{name} AOV" for role, name in AOV_ROLES.items()}
+# Where objects without the look share the material: each pass times the look's flag, so
+# their pixels stay 0 in it, as everywhere the look does not light (role "aov gate <field>").
+AOV_GATE_ROLES = {role: role.replace("aov", "aov gate", 1) for role in AOV_ROLES}
+NODE_NAMES |= {gate: f"{AOV_ROLES[role]} Where Lit" for role, gate in AOV_GATE_ROLES.items()}
 NODE_COLOR = (0.55, 0.35, 0.15)
 
 
@@ -263,12 +267,21 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
     emission.inputs["Strength"].default_value = 1.0
     # An AOV Output per term pass the model group provides (``term_passes``), none else.
     for i, (role, aov_name) in enumerate(AOV_ROLES.items()):
-        aov = _sync_role(material, nodes, role, "ShaderNodeOutputAOV",
-                         model_group is not None and aov_name in group.outputs,
+        wanted = model_group is not None and aov_name in group.outputs
+        aov = _sync_role(material, nodes, role, "ShaderNodeOutputAOV", wanted,
                          (x + 250.0, 150.0 - 150.0 * i))
+        gate = _sync_role(material, nodes, AOV_GATE_ROLES[role], "ShaderNodeVectorMath",
+                          wanted and flag is not None, (x + 100.0, 150.0 - 150.0 * i))
         if aov is not None:
             aov.aov_name = aov_name
-            tree.links.new(group.outputs[aov_name], aov.inputs["Color"])
+            term = group.outputs[aov_name]
+            if gate is not None:
+                assert flag is not None  # the gate is synced with it
+                gate.operation = "MULTIPLY"
+                tree.links.new(term, gate.inputs[0])
+                tree.links.new(flag.outputs["Fac"], gate.inputs[1])
+                term = gate.outputs[0]
+            tree.links.new(term, aov.inputs["Color"])
     if own is None:
         tree.links.new(emission.outputs[0], output.inputs["Surface"])
     else:

@@ -225,6 +225,31 @@ def test_a_view_layer_added_while_applied_gets_the_passes(gl):
     assert _aovs(later) == [] and ADDED not in later
 
 
+def test_an_object_without_the_look_writes_no_passes(gl, tmp_path):
+    """Apply to the selection only: an object sharing the material renders the user's
+    shader, and its pixels stay 0 in the passes (they held the GL terms)."""
+    s = _simple_scene()
+    ball = s.parts[0].obj
+    ball.location.x = -1.2
+    other = bpy.data.objects.new("Other", ball.data)
+    other.location.x = 1.2
+    s.scene.collection.objects.link(other)
+    s.scene.gl_lighting.term_passes = True
+    for obj in s.scene.objects:
+        obj.select_set(obj == ball)
+    assert bpy.ops.gl_lighting.apply(selected_only=True) == {"FINISHED"}
+    path = tmp_path / "passes.exr"
+    render = exact_render.render(s.scene, path)
+    channels = exact_render.read_exr(path)
+    x = render.position[..., 0]
+    lit, unlit = render.covered & (x < -0.3), render.covered & (x > 0.3)
+    assert lit.sum() > 20 and unlit.sum() > 20
+    for name in PASSES.values():
+        values = _aov(channels, name)
+        assert values[lit].max() > 0.05, name
+        assert values[unlit].max() == 0.0, name
+
+
 def test_passes_off_leave_the_tree_as_without_them(gl):
     s = _simple_scene()
     s.apply()
