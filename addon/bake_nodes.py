@@ -76,6 +76,7 @@ def _render_outputs(material: bpy.types.Material, color: bpy.types.NodeSocket, x
     surface = color
     if own is not None:
         mix = _node(material, ROLE_OWN, "ShaderNodeMixShader", x + 250.0, y - 450.0)
+        mix.inputs["Fac"].default_value = 1.0  # the bake, once no object lacks the look
         tree.links.new(nodes[material_tree.ROLE_FLAG].outputs["Fac"], mix.inputs["Fac"])
         if own.inputs[1].is_linked:
             tree.links.new(own.inputs[1].links[0].from_socket, mix.inputs[1])

@@ -669,9 +669,13 @@ def test_an_object_without_the_look_keeps_its_shader_in_a_baked_material(gl, two
                for w in report.warnings), report.warnings
     baked = exact_render.render(scene)
     x = live.position[..., 0]
-    for side in (live.covered & (x < -0.3), live.covered & (x > 0.3)):
+    lit = live.covered & (x < -0.3)
+    for side in (lit, live.covered & (x > 0.3)):
         assert side.sum() > 200
         assert np.abs(live.color[side] - baked.color[side]).max() <= TOLERANCE
+    bpy.data.objects.remove(other)  # the live update takes the user's shader away again
+    td.settle()
+    assert np.abs(exact_render.render(scene).color[lit] - live.color[lit]).max() <= TOLERANCE
     for material in (s.material for s in obj.material_slots):
         active = next(n for n in material.node_tree.nodes
                       if n.bl_idname == "ShaderNodeOutputMaterial" and n.is_active_output)
