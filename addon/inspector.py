@@ -24,7 +24,7 @@ from mathutils.bvhtree import BVHTree
 
 from ..node_groups.equation import numpy_shading
 from ..node_groups.equation.parameters import SCENE_PARAMETERS, by_name
-from . import culling, look, material_tree, scene_reader, scene_values, storage
+from . import culling, drawn, look, material_tree, scene_reader, scene_values, storage
 
 RESULT_KEY = "gl_lighting_inspection"  # scene custom property: the last inspection, as JSON
 FAR_FRACTION = 0.1
@@ -124,14 +124,23 @@ def _barycentric(p: Vector, a: Vector, b: Vector, c: Vector) -> tuple[float, flo
     return 1.0 - v - w, v, w
 
 
-def _instanced(obj: bpy.types.Object) -> bool:
-    """Whether Cycles renders the object's mesh as an instance: its data is shared and no
-    modifier makes it the object's own."""
-    return obj.data.users > 1 and not any(m.show_render for m in obj.modifiers)
+def _instanced(obj: bpy.types.Object, depsgraph: bpy.types.Depsgraph) -> bool:
+    """Whether Cycles renders the object's mesh as an instance (it moves a geometry only
+    one object renders to world space): the object is drawn more than once (itself and
+    collection instances, which share its evaluated mesh, modifiers and all), or its data
+    is shared and no modifier makes it the object's own."""
+    if obj.data.users > 1 and not any(m.show_render for m in obj.modifiers):
+        return True
+    if obj.as_pointer() not in look.instanced_objects(depsgraph.scene.original):
+        return False  # the walk below costs 0.5 ms an object
+    return len(drawn.draws([obj], depsgraph)[obj.as_pointer()]) > 1
 
 
 def _nearest(depsgraph: bpy.types.Depsgraph, obj: bpy.types.Object, location: Vector) -> _Hit:
     evaluated = obj.evaluated_get(depsgraph)
+    if not evaluated.is_evaluated:
+        raise InspectionError(f"'{obj.name}' is {drawn.NOT_EVALUATED}: enable it "
+                              "there to inspect it")
     mesh = evaluated.to_mesh()
     try:
         mesh.calc_loop_triangles()
@@ -160,7 +169,7 @@ def _nearest(depsgraph: bpy.types.Depsgraph, obj: bpy.types.Object, location: Ve
         # the normal matrix and normalized, then interpolated; an instanced mesh (shared
         # data) is interpolated in object space and then transformed. The two differ under
         # non-uniform scale (measured: 6e-4).
-        if _instanced(obj):
+        if _instanced(obj, depsgraph):
             smooth = normal_matrix @ sum((n * w for n, w in zip(corners, weights,
                                                                 strict=True)), Vector())
         else:
@@ -222,6 +231,9 @@ def inspect(context: bpy.types.Context, obj: bpy.types.Object | None,
     if not material_tree.is_applied(material):
         raise InspectionError(f"material '{material.name}' does not carry the GL look: "
                               "apply it first")
+    if obj.as_pointer() not in {o.as_pointer() for o in look.applied_objects(scene)[1]}:
+        raise InspectionError(f"'{obj.name}' does not have the GL look (it renders its own "
+                              "shader): apply it to the object first")
 
     settings = scene.gl_lighting
     reading = scene_reader.read_scene(scene)
@@ -245,8 +257,8 @@ def inspect(context: bpy.types.Context, obj: bpy.types.Object | None,
     lights, kept = [], []
     for i, source in enumerate(reading.sources):
         full_light = scene_reader.full_light_features(source.features.type)
-        light = numpy_shading.Light(full_light,
-                                    scene_values.light_values(source, full_light.fields()))
+        light = numpy_shading.Light(full_light, scene_values.light_values(
+            source, full_light.fields(), context.view_layer))
         parts = numpy_shading.light_parts(position, normals, light, full, material_values,
                                           features, eye=tuple(eye),
                                           view_axis=tuple(view_axis))

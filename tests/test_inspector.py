@@ -183,6 +183,37 @@ def test_culled_light_is_listed_with_its_bound_and_left_out_of_the_sum(gl):
     assert np.abs(np.array(result["color"]) - facts["color"][index]).max() < 1e-4
 
 
+def test_a_light_hidden_at_this_frame_or_without_glossy_rays_is_explained_as_rendered(gl):
+    """Keyed hidden from renders at this frame, the spot adds nothing; with Glossy ray
+    visibility off, the point light adds no specular: as in the rendered pixel."""
+    s = _scene(True, "BLINN")
+    cone, key = (bpy.data.objects[name] for name in ("Cone", "Key"))
+    cone.hide_render = False
+    cone.keyframe_insert("hide_render", frame=1)
+    cone.hide_render = True
+    cone.keyframe_insert("hide_render", frame=2)
+    key.visible_glossy = False
+    s.scene.frame_set(2)
+    render = s.render()
+    facts = _pixel_facts(s, render)
+    index = int(np.argmax(facts["Key n·l"] + facts["Cone n·l"]))
+    result = _inspect(s, facts["position"][index])
+    assert _lights(result)["Cone"]["diffuse"] == [0.0] * 3
+    assert _lights(result)["Key"]["specular"] == [0.0] * 3
+    assert max(_lights(result)["Key"]["diffuse"]) > 0.1
+    lights, materials, scene = s.reference_dicts()
+    by_name = {record.obj.name: light for record, light in zip(s.lights, lights, strict=True)}
+    by_name["Key"]["specular"] = np.zeros(3)
+    camera = s.scene.camera.matrix_world
+    expected = ref.shade(np.array([result["point"]]), np.array([result["normal"]]),
+                         np.zeros(1, bool), eye=np.array(camera.translation),
+                         view_axis=np.array(camera.col[2][:3]),
+                         lights=[by_name["Key"], by_name["Sun"]], material=materials["Mat"],
+                         scene=scene)[0]
+    assert np.abs(np.array(result["color"]) - expected).max() < 1e-5
+    assert np.abs(np.array(result["color"]) - facts["color"][index]).max() < 1e-4
+
+
 def test_the_typed_record_round_trips(gl):
     inspector = __import__(f"{gl.__name__}.addon.inspector", fromlist=["inspector"])
     s = _scene(False, "BLINN")
@@ -226,6 +257,16 @@ def test_bad_input_is_refused_clearly(gl):
 
     view_layer.objects.active = ball
     _refused(r"from 'Ball' \(more than 0.1 of its size", location=(0.0, -5.0, 0.0))
+    ball.hide_viewport = True  # not evaluated: its modifiers' surface is not at hand
+    _refused("'Ball' is disabled in viewports", location=(0.0, -1.0, 0.0))
+    ball.hide_viewport = False
+
+    unlit = bpy.data.objects.new("Unlit", ball.data)  # the look's material, not the look
+    s.scene.collection.objects.link(unlit)
+    td.settle()  # the live look gives the material the user's shader for it
+    view_layer.objects.active = unlit
+    _refused("'Unlit' does not have the GL look", location=(0.0, -1.0, 0.0))
+    s.scene.collection.objects.unlink(unlit)
 
     plain = s.material("Plain")
     other = s.sphere("Other", plain, location=(4.0, 0.0, 0.0))
@@ -316,5 +357,31 @@ def test_objects_sharing_a_scaled_mesh(gl):
             {"FINISHED"}
         result = json.loads(s.scene[KEY])
         assert result["object"] == obj.name
+        assert np.abs(np.array(result["normal"]) - facts["normal"][index]).max() < 1e-4
+        assert np.abs(np.array(result["color"]) - facts["color"][index]).max() < 1e-4
+
+
+def test_an_object_a_collection_instance_also_draws(gl):
+    """Drawn itself and by an Empty (out of view), the mesh is one geometry of two Cycles
+    objects, instanced: interpolated in object space (world space: up to 0.15 off here)."""
+    s = GLScene(64, 48)
+    s.camera((0.0, -8.0, 0.5), lens=50.0)
+    material = s.material("Mat", ambient=0.1, diffuse=(0.7, 0.6, 0.5), specular=0.6,
+                          shininess=15.0)
+    ball = s.sphere("Ball", material, rotation_deg=(30, 0, 20), scale=(1.4, 0.4, 0.8),
+                    segments=12, rings=6).obj
+    asset = bpy.data.collections.new("Asset")
+    s.scene.collection.children.link(asset)
+    asset.objects.link(ball)
+    s.scene.collection.objects.unlink(ball)
+    empty = bpy.data.objects.new("Asset instance", None)
+    empty.instance_type, empty.instance_collection = "COLLECTION", asset
+    empty.location = (0.0, 30.0, 0.0)
+    s.scene.collection.objects.link(empty)
+    s.light("POINT", (3.0, -2.5, 1.5), name="Key")
+    s.apply()
+    facts = _pixel_facts(s, s.render())
+    for index in range(0, len(facts["position"]), 23):
+        result = _inspect(s, facts["position"][index])
         assert np.abs(np.array(result["normal"]) - facts["normal"][index]).max() < 1e-4
         assert np.abs(np.array(result["color"]) - facts["color"][index]).max() < 1e-4
