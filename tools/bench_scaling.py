@@ -9,7 +9,9 @@ Blender process (the parent runs one job per point):
 - spot move (culling): a spot turned 60° away, so that the materials it reached no longer
   see it, then the update that follows (the add-on's handler rebuilds what changed);
 - light move: a point light nudged, and the update (drivers only);
-- Gouraud: ``set_shading(mode='GOURAUD')`` from the applied Phong look;
+- Gouraud: ``set_shading(mode='GOURAUD')`` from the applied Phong look; Gouraud light move:
+  then a point light nudged, and the update (every object's Geometry Nodes modifier lights
+  again);
 - render: Cycles, 1 sample, 480×270, Phong (the look as applied), after one untimed render.
 """
 
@@ -70,6 +72,8 @@ def scaling(objects: int, materials: int, lights: int) -> Json:
     bpy.ops.render.render(write_still=True)  # untimed: kernels, first sync
     out["render_s"] = _timed(lambda: bpy.ops.render.render(write_still=True))
     out["gouraud_s"] = _timed(lambda: ok(bpy.ops.gl_lighting.set_shading(mode="GOURAUD")))
+    out["gouraud_light_move_s"] = moved(kinds["POINT"], lambda o: setattr(
+        o.location, "x", o.location.x - 0.1))
     return out
 
 
@@ -79,7 +83,8 @@ def print_scaling(results: Json) -> None:
         return
     print("\n== Scaling: apply and updates against lights and objects (many_objects scenes) ==")
     print(f"{'objects':>8}{'materials':>10}{'lights':>7}{'nodes/mat':>10}{'apply':>9}"
-          f"{'re-apply':>10}{'spot move':>11}{'light move':>12}{'Gouraud':>9}{'render':>9}"
+          f"{'re-apply':>10}{'spot move':>11}{'light move':>12}{'Gouraud':>9}{'G. move':>9}"
+          f"{'render':>9}"
           f"{'peak RSS':>10}")
     for label, result in rows.items():
         if "error" in result:
@@ -90,5 +95,6 @@ def print_scaling(results: Json) -> None:
         print(f"{r['objects']:>8}{r['materials']:>10}{r['lights']:>7}"
               f"{r['nodes_per_material']:>10}{r['apply_s']:>8.2f}s{r['reapply_s']:>9.2f}s"
               f"{r['spot_move_s']:>10.2f}s{r['light_move_s'] * 1000:>10.0f}ms"
-              f"{r['gouraud_s']:>8.2f}s{r['render_s']:>8.2f}s"
+              f"{r['gouraud_s']:>8.2f}s{r['gouraud_light_move_s']:>8.2f}s"
+              f"{r['render_s']:>8.2f}s"
               + (f"{memory:>8.0f}MB" if memory else f"{'—':>10}"))
