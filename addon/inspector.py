@@ -26,7 +26,6 @@ from ..node_groups.equation import numpy_shading
 from ..node_groups.equation.parameters import SCENE_PARAMETERS, by_name
 from . import culling, drawn, look, material_tree, scene_reader, scene_values, storage
 
-RESULT_KEY = "gl_lighting_inspection"  # scene custom property: the last inspection, as JSON
 FAR_FRACTION = 0.1
 _SCENE = by_name(SCENE_PARAMETERS)
 
@@ -288,12 +287,12 @@ def inspect(context: bpy.types.Context, obj: bpy.types.Object | None,
 
 
 def store(scene: bpy.types.Scene, inspection: Inspection) -> None:
-    scene[RESULT_KEY] = inspection.to_json()
+    scene[look.INSPECTION_KEY] = inspection.to_json()
 
 
 def last(scene: bpy.types.Scene) -> Inspection | None:
     """The scene's stored inspection, or None (none yet, or not readable)."""
-    text = scene.get(RESULT_KEY)
+    text = scene.get(look.INSPECTION_KEY)
     if not isinstance(text, str):
         return None
     try:

@@ -656,6 +656,11 @@ def _left_behind(scene: bpy.types.Scene) -> tuple[list[bpy.types.Material],
              and (OBJECT_FLAG in o or vertex_shading.modifier(o) is not None)])
 
 
+# Scene custom property: the last inspection (inspector.py), an account of the look at a
+# point, which goes with the look.
+INSPECTION_KEY = "gl_lighting_inspection"
+
+
 def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> LookOutcome:
     """Restore every material of the scene as it was before the GL look, and whatever the
     look was given that left the scene since (still applied, shown by no other applied
@@ -684,6 +689,7 @@ def revert(scene: bpy.types.Scene, keep_baked: bool = False) -> LookOutcome:
     remove_unused_groups()
     _remove_created_values(scene)
     eevee_normals.restore(scene)
+    scene.pop(INSPECTION_KEY, None)
     return report
 
 

@@ -285,6 +285,14 @@ def test_bad_input_is_refused_clearly(gl):
     assert KEY in s.scene
 
 
+def test_revert_takes_the_last_inspection_with_the_look(gl):
+    s = _scene(False, "BLINN")
+    _inspect(s, (0.0, -1.0, 0.0))
+    assert gl.addon.inspector.last(s.scene) is not None
+    assert bpy.ops.gl_lighting.revert() == {"FINISHED"}
+    assert KEY not in s.scene
+
+
 def test_inspect_under_gouraud_shading_explains_the_point_and_warns(gl, capfd):
     s = _scene(False, "BLINN")
     s.parts[0].obj.gl_lighting.shading = "GOURAUD"
