@@ -25,9 +25,12 @@ from typing import Any
 
 Json = dict[str, Any]
 
-# (objects, materials, lights): the light sweep at 100 objects, the object sweep at 50 lights.
+# (objects, materials, lights): the light sweep at 100 objects, the object sweep at 50 lights,
+# and a material each (the updates' case: every material its own model group).
 LIGHT_SWEEP = [(100, 20, n) for n in (8, 32, 128)]
 OBJECT_SWEEP = [(n, 100, 50) for n in (100, 1000, 2000)]
+MATERIAL_EACH = [(300, 300, 30)]
+POINTS = LIGHT_SWEEP + OBJECT_SWEEP + MATERIAL_EACH
 
 
 def _timed(call) -> float:

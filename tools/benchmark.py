@@ -158,7 +158,7 @@ def plan(config: Config, only: set[str], run: Runner) -> Json:
     if "scaling" in only:
         results["scaling"] = {f"{o}/{m}/{n}": run("scaling", label=f"scaling:{o}-{m}-{n}",
                                                   objects=o, materials=m, lights=n)
-                              for o, m, n in bench_scaling.LIGHT_SWEEP + bench_scaling.OBJECT_SWEEP}
+                              for o, m, n in bench_scaling.POINTS}
     return results
 
 
