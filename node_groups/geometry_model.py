@@ -17,7 +17,16 @@ from typing import Literal
 import bpy
 
 from .equation import model
-from .equation.expr import VECTOR, Expr, input_, inputs_of, labelled, length, normalize
+from .equation.expr import (
+    VECTOR,
+    Expr,
+    input_,
+    inputs_of,
+    labelled,
+    labels_scoped,
+    length,
+    normalize,
+)
 from .group_sockets import SocketSpec, built, ensure_group, final_name, group_io, mark_built
 from .instance_transform import INSTANCE_TAG, Chain, chain_identity, chain_transform
 from .material_sockets import drive_material_sockets, material_sockets
@@ -175,6 +184,7 @@ def _select_by_material(tree: bpy.types.NodeTree, colors: list, x: float):
     return switch.outputs[0]
 
 
+@labels_scoped
 def build_vertex_model(scene: bpy.types.Scene, scene_features: model.SceneFeatures,
                        material_features: model.MaterialFeatures,
                        sources: list[LightSource], shading: Shading,

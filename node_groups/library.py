@@ -14,7 +14,18 @@ from dataclasses import dataclass
 import bpy
 
 from .equation import terms
-from .equation.expr import FLOAT, VECTOR, Expr, clamp01, cos_, dot, greater_than, input_, length
+from .equation.expr import (
+    FLOAT,
+    VECTOR,
+    Expr,
+    clamp01,
+    cos_,
+    dot,
+    greater_than,
+    input_,
+    labels_scoped,
+    length,
+)
 from .equation.expr import normalize as normalize_
 from .group_sockets import SocketSpec, ensure_group, finish_rebuilds, group_io
 from .node_builder import connect, emit
@@ -142,6 +153,7 @@ GROUPS: list[GroupDef] = [
 GROUP_NAMES = [g.name for g in GROUPS]
 
 
+@labels_scoped
 def ensure_library_group(name: str, refresh: bool = False) -> bpy.types.NodeTree:
     """The library group ``name``: an existing one is reused as it is (a user may have
     edited it) unless ``refresh`` rebuilds it from the definition."""

@@ -13,7 +13,16 @@ from dataclasses import dataclass
 
 import bpy
 
-from .equation.expr import CLAMP01, FLOAT, VECTOR, VECTOR_OPS, Expr, Value, topological
+from .equation.expr import (
+    CLAMP01,
+    FLOAT,
+    VECTOR,
+    VECTOR_OPS,
+    Expr,
+    Value,
+    label_of,
+    topological,
+)
 
 COLUMN_WIDTH = 190.0
 ROW_HEIGHT = 170.0
@@ -113,8 +122,8 @@ def _new_multiply_add(tree: bpy.types.NodeTree, e: Expr, product_id: int):
     other = e.args[0] if e.args[1] is product else e.args[1]
     node = tree.nodes.new("ShaderNodeVectorMath")
     node.operation = "MULTIPLY_ADD"
-    if product.label and not e.label:
-        node.label = product.label
+    if label_of(product) and not label_of(e):
+        node.label = label_of(product)
     return node, list(node.inputs)[:3], node.outputs[0], (*product.args, other)
 
 
@@ -158,8 +167,8 @@ def emit(tree: bpy.types.NodeTree, outputs: list[Expr], bind: Mapping[str, objec
         rows[d] = row + 1
         node.location = (origin[0] + d * COLUMN_WIDTH, origin[1] - row * ROW_HEIGHT)
         node.hide = False
-        if e.label:
-            node.label = e.label
+        if label := label_of(e):
+            node.label = label
         made[id(e)] = out
         nodes.append(node)
     return Emitted([source(e) for e in outputs], nodes)

@@ -18,6 +18,7 @@ from .equation.expr import (
     input_,
     inputs_of,
     labelled,
+    labels_scoped,
     less_than,
     normalize,
 )
@@ -92,6 +93,7 @@ def term_group_name(light: model.LightFeatures, material_features: model.Materia
             f"{digest}{KIND_SUFFIX[tree_type]}")
 
 
+@labels_scoped
 def build_term_group(light: model.LightFeatures, material_features: model.MaterialFeatures,
                      scene_features: model.SceneFeatures, tree_type: str = SHADER_TREE
                      ) -> bpy.types.NodeTree:
@@ -177,6 +179,7 @@ def _local_view(position: Expr) -> Expr:
     return labelled(incoming + (from_eye - incoming) * orthographic, "v")
 
 
+@labels_scoped
 def build_model_group(scene: bpy.types.Scene, scene_features: model.SceneFeatures,
                       material_features: model.MaterialFeatures,
                       sources: list[LightSource], cache: dict[str, bpy.types.NodeTree],
@@ -325,6 +328,7 @@ LIGHTS_PER_CHUNK = 8
 CHUNK_PREFIX = "GL Sum · "
 
 
+@labels_scoped
 def chunk_group(scene: bpy.types.Scene, chunk: list, cache: dict[str, bpy.types.NodeTree],
                 term_passes: bool = False) -> bpy.types.NodeTree:
     """A group adding up to ``LIGHTS_PER_CHUNK`` lights into the sum: per light its source

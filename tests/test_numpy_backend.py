@@ -114,3 +114,24 @@ def test_shade_evaluates_the_models_material_color(monkeypatch):
                         lambda *a, **k: original(*a, **k) + (0.25, 0.5, 0.125))
     after = numpy_shading.shade(positions, normals, *args, dtype=np.float64)
     np.testing.assert_allclose(after - before, np.tile([0.25, 0.5, 0.125], (4, 1)))
+
+
+def test_a_label_belongs_to_the_group_build_that_gave_it() -> None:
+    """A node shared by two graphs (hash-consing) keeps no label from the first one's build
+    in the second: a label is the group build's, not the node's."""
+    from node_groups.equation import expr
+
+    shared = expr.length(expr.input_("to_light", expr.VECTOR))
+
+    @expr.labels_scoped
+    def labels_it() -> str | None:
+        expr.labelled(shared, "d")
+        expr.labelled(shared, "distance")  # the first label given wins
+        return expr.label_of(shared)
+
+    @expr.labels_scoped
+    def uses_it() -> str | None:
+        return expr.label_of(expr.length(expr.input_("to_light", expr.VECTOR)))
+
+    assert labels_it() == "d"
+    assert uses_it() is None

@@ -12,6 +12,7 @@ import exact_render
 import gl_reference as ref
 import numpy as np
 import pytest
+import tree_dump as td
 
 TOLERANCE = 1e-5
 
@@ -252,3 +253,13 @@ def test_rendered_gouraud_pixel_is_barycentric_interpolation(gl):
     expected = weights @ corners
     assert np.abs(render.color[covered] - expected).max() <= TOLERANCE
     assert np.ptp(corners, axis=0).max() > 0.1  # the corners differ: interpolation shows
+
+
+def test_switching_modes_and_back_builds_the_same_groups(gl):
+    """Groups built again are built the same, node labels included (a node another group's
+    graph shares once carried that group's label into the rebuild)."""
+    _scene("GOURAUD")
+    before = td.dump_file()
+    for mode in ("PHONG", "FLAT", "GOURAUD"):
+        assert bpy.ops.gl_lighting.set_shading(mode=mode) == {"FINISHED"}
+    td.assert_same(before, td.dump_file(), "the file after Gouraud → Phong → Flat → Gouraud")

@@ -13,10 +13,11 @@ where "model only what a scene needs" happens, before any node exists.
 
 from __future__ import annotations
 
+import functools
 import math
 import weakref
 from collections.abc import Callable
-from typing import Literal
+from typing import Literal, ParamSpec, TypeVar
 
 Kind = Literal["float", "vector"]
 Vec3 = tuple[float, float, float]
@@ -43,14 +44,13 @@ CLAMP01 = "CLAMP01"
 class Expr:
     """One node of an expression graph. Build with the functions below, not directly."""
 
-    __slots__ = ("op", "args", "kind", "value", "name", "label", "__weakref__")
+    __slots__ = ("op", "args", "kind", "value", "name", "__weakref__")
 
     op: str
     args: tuple[Expr, ...]
     kind: Kind
     value: Value | None
     name: str | None
-    label: str | None
 
     # Arithmetic reads like the equations; Python numbers and 3-tuples become constants.
     def __add__(self, other: Operand) -> Expr:
@@ -107,7 +107,7 @@ def _make(op: str, kind: Kind, args: tuple[Expr, ...] = (), value: Value | None 
     if found is not None:
         return found
     e = Expr()
-    e.op, e.kind, e.args, e.value, e.name, e.label = op, kind, args, value, name, None
+    e.op, e.kind, e.args, e.value, e.name = op, kind, args, value, name
     _interned[key] = e
     return e
 
@@ -127,11 +127,40 @@ def input_(name: str, kind: Kind) -> Expr:
     return _make("INPUT", kind, name=name)
 
 
+# Labels, by the group they are built for: a node is shared by every graph that builds the
+# same sub-expression (hash-consing), so a label stored on it would show wherever that node
+# is emitted next, in whatever group happened to label it while it lived. Each group build
+# (:func:`labels_scoped`) keeps its own: id(node) -> (node, label), the first given winning.
+_label_scopes: list[dict[int, tuple[Expr, str]]] = []
+_P = ParamSpec("_P")
+_R = TypeVar("_R")
+
+
+def labels_scoped(build: Callable[_P, _R]) -> Callable[_P, _R]:
+    """Give a group builder its own labels: those its expressions are given while it runs,
+    whatever other groups gave the same nodes."""
+    @functools.wraps(build)
+    def scoped(*args: _P.args, **kwargs: _P.kwargs) -> _R:
+        _label_scopes.append({})
+        try:
+            return build(*args, **kwargs)
+        finally:
+            _label_scopes.pop()
+    return scoped
+
+
 def labelled(e: Expr, label: str) -> Expr:
-    """Give a node a readable label in the node editor (the first label given wins)."""
-    if e.label is None and not e.is_const and e.op != "INPUT":
-        e.label = label
+    """Give a node a readable label in the node editor of the group being built (the first
+    label given wins)."""
+    if _label_scopes and not e.is_const and e.op != "INPUT":
+        _label_scopes[-1].setdefault(id(e), (e, label))
     return e
+
+
+def label_of(e: Expr) -> str | None:
+    """The label the group being built gave ``e``, if any."""
+    entry = _label_scopes[-1].get(id(e)) if _label_scopes else None
+    return entry[1] if entry else None
 
 
 # --- scalar semantics shared by constant folding and the numpy backend -------------------
