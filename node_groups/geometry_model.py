@@ -233,16 +233,18 @@ def build_vertex_model(scene: bpy.types.Scene, scene_features: model.SceneFeatur
 def _lit_by_material(tree: bpy.types.NodeTree,
                      slots: list[tuple[bpy.types.Material | None, bpy.types.NodeTree]],
                      transform: bpy.types.NodeSocket, sides: list[str],
-                     y: float) -> dict[str, list]:
-    """Each material slot's vertex model lit at ``transform``, fed with the material's live
-    values: its colour fields per side, in slot order."""
+                     y: float, fed: list[tuple[bpy.types.Node, bpy.types.Material | None]]
+                     ) -> dict[str, list]:
+    """Each material slot's vertex model lit at ``transform``: its colour fields per side,
+    in slot order. Each node and the material whose live values it is to be fed with go
+    to ``fed``."""
     colors: dict[str, list] = {side: [] for side in sides}
     for k, (material, vertex_model) in enumerate(slots):
         node = tree.nodes.new("GeometryNodeGroup")
         node.node_tree, node.location = vertex_model, (0.0, y - 250.0 * k)
         node.label = material.name if material else "GL default material"
         tree.links.new(transform, node.inputs[TRANSFORM])
-        drive_material_sockets(node, material)
+        fed.append((node, material))
         for side in sides:
             colors[side].append(node.outputs[side])
     return colors
@@ -270,8 +272,10 @@ def build_object_group(slots: list[tuple[bpy.types.Material | None, bpy.types.No
         transforms[slot] = chain_transform(tree, chain, own, (-1200.0, -600.0 * (row + 1)))
     sides = [FRONT, BACK] if two_sided else [FRONT]
     geometry_socket = group_in.outputs["Geometry"]
+    fed: list[tuple[bpy.types.Node, bpy.types.Material | None]] = []
     for row, (slot, transform) in enumerate(transforms.items()):
-        colors = _lit_by_material(tree, slots, transform, sides, -250.0 * len(slots) * row)
+        colors = _lit_by_material(tree, slots, transform, sides, -250.0 * len(slots) * row,
+                                  fed)
         for s, side in enumerate(sides):
             store = tree.nodes.new("GeometryNodeStoreNamedAttribute")
             store.data_type, store.domain = "FLOAT_COLOR", DOMAIN[shading]
@@ -289,6 +293,11 @@ def build_object_group(slots: list[tuple[bpy.types.Material | None, bpy.types.No
     tree.links.new(geometry_socket, marker.inputs["Geometry"])
     tree.links.new(marker.outputs["Geometry"], group_out.inputs["Geometry"])
     group_out.location = (1100.0, 0.0)
+    # Drivers last: once a tree has one, Blender takes every edit of it for a change of its
+    # output and scans every node tree of the file for its users (measured: an edit costs
+    # 2× with 300 other groups in the file).
+    for node, material in fed:
+        drive_material_sockets(node, material)
     return tree
 
 

@@ -3,6 +3,10 @@
 A group that already exists is rebuilt into a fresh copy, which takes its place and its
 users once the pass is done (:func:`finish_rebuilds`; group nodes keep their links and
 values where the sockets keep their names and order); its content is built by the caller.
+
+Every edit of an interface (a socket, its description, default or range) makes Blender scan
+every node tree and object of the file for the group's users, so each interface is built
+once per pass, into an empty template, and the groups that have it are copies of that.
 """
 
 from __future__ import annotations
@@ -97,11 +101,33 @@ def mark_built(tree: bpy.types.NodeTree, signature: str) -> None:
 
 # Groups rebuilt in this pass while in use: (the one in use, its fresh replacement, name).
 _pending: list[tuple[bpy.types.NodeTree, bpy.types.NodeTree, str]] = []
+# This pass's empty groups by interface (tree type, inputs, outputs), removed when it ends.
+_templates: dict[tuple[str, tuple[SocketSpec, ...], tuple[SocketSpec, ...]],
+                 bpy.types.NodeTree] = {}
+TEMPLATE_NAME = "GL Lighting interface template"
+
+
+def _template(tree_type: str, inputs: list[SocketSpec],
+              outputs: list[SocketSpec]) -> bpy.types.NodeTree:
+    """An empty group with this interface and its Group Input and Output nodes."""
+    key = (tree_type, tuple(inputs), tuple(outputs))
+    template = _templates.get(key)
+    if template is None:
+        template = _templates[key] = bpy.data.node_groups.new(TEMPLATE_NAME, tree_type)
+        template[GENERATED_KEY] = GENERATED_MARK
+        for in_out, specs in (("OUTPUT", outputs), ("INPUT", inputs)):
+            for spec in specs:
+                _apply_spec(template.interface.new_socket(spec.name, in_out=in_out,
+                                                          socket_type=spec.socket_type), spec)
+        template.nodes.new("NodeGroupInput")
+        template.nodes.new("NodeGroupOutput")
+    return template
 
 
 def ensure_group(name: str, tree_type: str, inputs: list[SocketSpec],
                  outputs: list[SocketSpec]) -> bpy.types.NodeTree:
-    """The node group called ``name`` with exactly this interface, emptied of nodes.
+    """The node group called ``name`` with exactly this interface, holding only its Group
+    Input and Output nodes (:func:`group_io`).
 
     An existing group is not emptied in place: every node edit would update all its users
     (measured: 8× slower per node with 100 materials), and a pass that is abandoned must
@@ -113,14 +139,10 @@ def ensure_group(name: str, tree_type: str, inputs: list[SocketSpec],
     if tree is not None and not is_generated(tree):
         raise GroupConflict(f"a node group called '{name}' exists and is not GL Lighting's: "
                             "rename it to let GL Lighting build its own")
-    fresh = bpy.data.node_groups.new(name, tree_type)  # a ".001" name while the old one exists
+    fresh = _template(tree_type, inputs, outputs).copy()
+    fresh.name = name  # a ".001" name while the old one exists
     if tree is not None:
         _pending.append((tree, fresh, name))
-    fresh[GENERATED_KEY] = GENERATED_MARK
-    for in_out, specs in (("OUTPUT", outputs), ("INPUT", inputs)):
-        for spec in specs:
-            _apply_spec(fresh.interface.new_socket(spec.name, in_out=in_out,
-                                                   socket_type=spec.socket_type), spec)
     return fresh
 
 
@@ -134,7 +156,9 @@ def finish_rebuilds() -> None:
     move over, the old group goes, the new one takes its name."""
     for old, new, _ in _pending:
         old.user_remap(new)
-    bpy.data.batch_remove([old for old, _, _ in _pending])  # one scan for users, not one each
+    # One scan for users, not one each.
+    bpy.data.batch_remove([old for old, _, _ in _pending] + list(_templates.values()))
+    _templates.clear()
     while _pending:
         _, new, name = _pending.pop()
         new.name = name
@@ -142,14 +166,15 @@ def finish_rebuilds() -> None:
 
 def abandon_rebuilds() -> None:
     """A pass failed: drop the half-built replacements, keep the groups in use."""
-    bpy.data.batch_remove([new for _, new, _ in _pending])
+    bpy.data.batch_remove([new for _, new, _ in _pending] + list(_templates.values()))
     _pending.clear()
+    _templates.clear()
 
 
 def group_io(tree: bpy.types.NodeTree, width: float) -> tuple[bpy.types.Node, bpy.types.Node]:
-    """Group Input and Group Output nodes, placed ``width`` apart."""
-    group_in = tree.nodes.new("NodeGroupInput")
-    group_out = tree.nodes.new("NodeGroupOutput")
+    """The Group Input and Group Output nodes of a group from :func:`ensure_group`, placed
+    ``width`` apart."""
+    group_in, group_out = tree.nodes[:2]
     group_in.location = (-250.0, 0.0)
     group_out.location = (width + 150.0, 0.0)
     return group_in, group_out
