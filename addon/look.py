@@ -6,6 +6,7 @@ Data flows one way: Blender data -> ``scene_reader`` (plain features) -> ``node_
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from typing import cast
@@ -452,8 +453,7 @@ class Build:
             group_sockets.abandon_rebuilds()
             raise
         self.report.materials += [m.name for m in self.materials]
-        group_sockets.finish_rebuilds()
-        remove_unused_groups()
+        group_sockets.finish_rebuilds(unused_groups)
         passes.update(self.scene, applied=True)
         if self.applying:
             eevee_normals.turn_on(self.scene)
@@ -607,14 +607,30 @@ GL_GROUP_PREFIXES = (MODEL_PREFIX, CHUNK_PREFIX, TERM_PREFIX, LIGHT_PREFIX, SCEN
                      VERTEX_PREFIX, OBJECT_PREFIX, ATTRIBUTE_PREFIX)
 
 
+def unused_groups() -> set[bpy.types.NodeTree]:
+    """Model and source groups nobody uses any more (a light removed, features changed),
+    with the groups only they use (the source groups inside a model group), found at once:
+    each removal scans the whole file for users (measured: 1.7 s for the 200 groups a
+    switch to Gouraud frees at 128 lights, removed one by one)."""
+    ours = [tree for tree in bpy.data.node_groups
+            if tree.name.startswith(GL_GROUP_PREFIXES) and tree.library is None
+            and group_sockets.is_generated(tree)]
+    used_by = {tree.as_pointer(): Counter(node.node_tree.as_pointer() for node in tree.nodes
+                                          if getattr(node, "node_tree", None) is not None)
+               for tree in ours}
+    unused: set[bpy.types.NodeTree] = set()
+    freed: Counter[int] = Counter()  # users of each group inside the unused ones
+    while True:
+        newly = [tree for tree in ours if tree not in unused
+                 and tree.users == freed[tree.as_pointer()]]
+        if not newly:
+            return unused
+        unused.update(newly)
+        for tree in newly:
+            freed.update(used_by[tree.as_pointer()])
+
+
 def remove_unused_groups() -> None:
-    """Model and source groups nobody uses any more (a light removed, features changed).
-    Removed in batches: each single removal scans the whole file for users (measured: 1.7 s
-    for the 200 groups a switch to Gouraud frees at 128 lights)."""
-    while True:  # a model group's removal frees the source groups inside it
-        unused = [tree for tree in bpy.data.node_groups
-                  if tree.users == 0 and tree.name.startswith(GL_GROUP_PREFIXES)
-                  and tree.library is None and group_sockets.is_generated(tree)]
-        if not unused:
-            return
-        bpy.data.batch_remove(unused)
+    unused = unused_groups()
+    if unused:
+        bpy.data.batch_remove(list(unused))

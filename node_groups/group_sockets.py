@@ -12,6 +12,7 @@ once per pass, into an empty template, and the groups that have it are copies of
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Literal
 
@@ -151,13 +152,15 @@ def final_name(tree: bpy.types.NodeTree) -> str:
     return next((name for _, new, name in _pending if new == tree), tree.name)
 
 
-def finish_rebuilds() -> None:
+def finish_rebuilds(unused: Callable[[], Iterable[bpy.types.NodeTree]] = tuple) -> None:
     """Put every group rebuilt aside in this pass in place of the one it replaces: all users
-    move over, the old group goes, the new one takes its name."""
+    move over, the old group goes, the new one takes its name. The groups ``unused`` names
+    once the users have moved go in the same removal (each removal scans the whole file)."""
     for old, new, _ in _pending:
         old.user_remap(new)
-    # One scan for users, not one each.
-    bpy.data.batch_remove([old for old, _, _ in _pending] + list(_templates.values()))
+    removed = {*(old for old, _, _ in _pending), *_templates.values(), *unused()}
+    if removed:
+        bpy.data.batch_remove(list(removed))
     _templates.clear()
     while _pending:
         _, new, name = _pending.pop()
