@@ -25,6 +25,7 @@ from ..node_groups.geometry_model import (
     ATTRIBUTE_PREFIX,
     OBJECT_PREFIX,
     VERTEX_PREFIX,
+    ObjectGroup,
     Shading,
     build_attribute_group,
     build_object_group,
@@ -335,6 +336,7 @@ class Build:
         self.material_groups: list[tuple[bpy.types.Material, bpy.types.NodeTree | None,
                                          bpy.types.NodeTree | None]] = []
         self.object_groups: list[tuple[bpy.types.Object, bpy.types.NodeTree | None]] = []
+        self.object_group_models: dict[object, ObjectGroup] = {}
         self.done = 0
 
     @property
@@ -422,7 +424,8 @@ class Build:
                     [(s, chain_identity(chain)) for s, chain in sorted(instances.items())]))
         if key not in self.cache:
             self.cache[key] = build_object_group(slots, shading,
-                                                 self.reading.features.two_sided, instances)
+                                                 self.reading.features.two_sided, instances,
+                                                 self.object_group_models)
         self.object_groups.append((obj, self.cache[key]))
 
     def cancel(self) -> None:

@@ -76,8 +76,7 @@ def drive_gl_value(owner: bpy.types.bpy_struct, prop: str, index: int, id_: bpy.
     would not be saved (the library's file holds the ID), and the reopened file's driver
     would fail."""
     expression, variables = factor
-    missing_for_good = id_.library is not None and parameter.key not in id_
-    if missing_for_good or raw_problem(parameter, id_.get(parameter.key, parameter.default)):
+    if not drives(id_, parameter):
         default = parameter.default
         value = default[component] if isinstance(default, tuple) and component is not None \
             else default
@@ -93,6 +92,13 @@ def drive_gl_value(owner: bpy.types.bpy_struct, prop: str, index: int, id_: bpy.
         base_variables = [Var("v", id_, prop_path(parameter.key, component))]
     drive(owner, prop, index, f"{base}*{expression}" if expression else base,
           base_variables + variables)
+
+
+def drives(id_: bpy.types.ID, parameter: Parameter) -> bool:
+    """Whether :func:`drive_gl_value` drives ``id_``'s value (or writes the default)."""
+    missing_for_good = id_.library is not None and parameter.key not in id_
+    return not missing_for_good \
+        and raw_problem(parameter, id_.get(parameter.key, parameter.default)) is None
 
 
 def _id_type(id_: bpy.types.ID) -> str:

@@ -12,15 +12,25 @@ the colour lit with the reversed normal, and the material picks by facing.
 from __future__ import annotations
 
 import hashlib
+from dataclasses import dataclass
 from typing import Literal
 
 import bpy
 
+from .drivers import drives
 from .equation import model
 from .equation.expr import VECTOR, Expr, input_, inputs_of, labelled, normalize
-from .group_sockets import SocketSpec, built, ensure_group, final_name, group_io, mark_built
+from .group_sockets import (
+    SocketSpec,
+    built,
+    copy_group,
+    ensure_group,
+    final_name,
+    group_io,
+    mark_built,
+)
 from .instance_transform import INSTANCE_TAG, Chain, chain_identity, chain_transform
-from .material_sockets import drive_material_sockets, material_sockets
+from .material_sockets import PARAMETERS, drive_material_sockets, material_sockets
 from .node_builder import connect, emit, mix_colors
 from .shader_model import COLOR, SUM, chunk_group, light_chunks
 from .sources import (
@@ -242,7 +252,7 @@ def _lit_by_material(tree: bpy.types.NodeTree,
     for k, (material, vertex_model) in enumerate(slots):
         node = tree.nodes.new("GeometryNodeGroup")
         node.node_tree, node.location = vertex_model, (0.0, y - 250.0 * k)
-        node.label = material.name if material else "GL default material"
+        node.label = _label(material)
         tree.links.new(transform, node.inputs[TRANSFORM])
         fed.append((node, material))
         for side in sides:
@@ -250,21 +260,69 @@ def _lit_by_material(tree: bpy.types.NodeTree,
     return colors
 
 
-def build_object_group(slots: list[tuple[bpy.types.Material | None, bpy.types.NodeTree]],
-                       shading: Shading, two_sided: bool,
-                       instances: dict[int, Chain]) -> bpy.types.NodeTree:
+Slots = list[tuple[bpy.types.Material | None, bpy.types.NodeTree]]
+
+
+@dataclass
+class ObjectGroup:
+    """An object group built in this pass: groups that differ from it only in their
+    materials' names and values are copies of it, their drivers turned to their materials
+    (one data-block copy instead of every node, link and driver)."""
+
+    tree: bpy.types.NodeTree
+    slots: Slots
+    labelled: list[tuple[str, int]]  # each vertex model node's name and its slot
+
+
+def _label(material: bpy.types.Material | None) -> str:
+    return material.name if material else "GL default material"
+
+
+def _structure(slots: Slots, shading: Shading, two_sided: bool,
+               placements: list[tuple[int, tuple[tuple[str, str], ...]]]) -> object:
+    """What an object group is built from but its materials' names and values: for each
+    slot its vertex model, which GL values of its material are driven (the others are
+    defaults: ``drivers.drives``) and the first slot with the same material."""
+    materials = [m for m, _ in slots]
+    return (shading, two_sided, tuple(placements), tuple(
+        (final_name(g), m and tuple(drives(m, p) for p in PARAMETERS.values()),
+         materials.index(m)) for m, g in slots))
+
+
+def _copy_of(model: ObjectGroup, name: str, slots: Slots) -> bpy.types.NodeTree:
+    tree = copy_group(name, model.tree)
+    for node_name, k in model.labelled:
+        tree.nodes[node_name].label = _label(slots[k][0])
+    turned = {m.as_pointer(): material
+              for (m, _), (material, _) in zip(model.slots, slots, strict=True) if m is not None}
+    for fcurve in tree.animation_data.drivers if tree.animation_data else ():
+        for variable in fcurve.driver.variables:
+            target = variable.targets[0]
+            if target.id is not None and target.id.as_pointer() in turned:
+                target.id = turned[target.id.as_pointer()]
+    return tree
+
+
+def build_object_group(slots: Slots, shading: Shading, two_sided: bool,
+                       instances: dict[int, Chain],
+                       built_before: dict[object, ObjectGroup]) -> bpy.types.NodeTree:
     """The modifier's group for a mesh whose material slots hold ``slots`` (material, its
     vertex model): each slot's model fed with that material's live values (drivers of its
     ``gl_*`` custom properties; None: GL's default material), chosen per face by material
     index, and stored as ``gl_lighting_color`` (and ``_back``), marked ``LIT_PER_VERTEX``;
     lit again for each collection instance (slot s → chain) that draws the object, at the
-    transform it draws it with, into the slot's own attributes (:func:`slot_attribute`)."""
+    transform it draws it with, into the slot's own attributes (:func:`slot_attribute`).
+    ``built_before``: this pass's object groups by :func:`_structure`."""
     identity = [(m.name_full if m else None, final_name(g)) for m, g in slots]
     placements = sorted((s, chain_identity(chain)) for s, chain in instances.items())
+    name = (f"{OBJECT_PREFIX}{shading.lower()} · {len(slots)} slots · "
+            f"{_digest((identity, two_sided, placements))}")
+    structure = _structure(slots, shading, two_sided, placements)
+    model = built_before.get(structure)
+    if model is not None:
+        return _copy_of(model, name, slots)
     geometry = SocketSpec("Geometry", "geometry")
-    tree = ensure_group(f"{OBJECT_PREFIX}{shading.lower()} · {len(slots)} slots · "
-                        f"{_digest((identity, two_sided, placements))}", GEOMETRY_TREE,
-                        [geometry], [geometry])
+    tree = ensure_group(name, GEOMETRY_TREE, [geometry], [geometry])
     group_in, group_out = group_io(tree, 0.0)
     own = _own_transform(tree)
     transforms = {0: own}
@@ -298,6 +356,8 @@ def build_object_group(slots: list[tuple[bpy.types.Material | None, bpy.types.No
     # 2× with 300 other groups in the file).
     for node, material in fed:
         drive_material_sockets(node, material)
+    built_before[structure] = ObjectGroup(tree, slots, [(node.name, k % len(slots))
+                                                        for k, (node, _) in enumerate(fed)])
     return tree
 
 

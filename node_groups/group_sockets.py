@@ -134,13 +134,20 @@ def ensure_group(name: str, tree_type: str, inputs: list[SocketSpec],
     (measured: 8× slower per node with 100 materials), and a pass that is abandoned must
     leave it as it was. A fresh group is returned instead, and :func:`finish_rebuilds` swaps
     it in for the old one under the same name."""
+    return copy_group(name, _template(tree_type, inputs, outputs))
+
+
+def copy_group(name: str, source: bpy.types.NodeTree) -> bpy.types.NodeTree:
+    """A copy of ``source`` (one of this pass's groups) to be the group called ``name``,
+    in the way :func:`ensure_group` gives a fresh group."""
+    tree_type = source.bl_idname
     tree = bpy.data.node_groups.get(name)
     if tree is not None and (tree.bl_idname != tree_type or tree.library is not None):
         raise GroupConflict(f"'{name}' exists and is not an editable {tree_type}")
     if tree is not None and not is_generated(tree):
         raise GroupConflict(f"a node group called '{name}' exists and is not GL Lighting's: "
                             "rename it to let GL Lighting build its own")
-    fresh = _template(tree_type, inputs, outputs).copy()
+    fresh = source.copy()
     fresh.name = name  # a ".001" name while the old one exists
     if tree is not None:
         _pending.append((tree, fresh, name))
