@@ -241,7 +241,7 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
     primary = model_group or vertex_group
     if group.node_tree is not primary:
         group.node_tree = primary
-    group.width = 200.0
+    _set(group, "width", 200.0)
     if model_group is not None and not keep_drivers:
         drive_material_sockets(group, material)
     if vertex is not None and vertex.node_tree is not vertex_group:
@@ -251,31 +251,44 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
                            vertex.outputs[COLOR])
     else:
         color = group.outputs[COLOR]
-    tree.links.new(color, emission.inputs["Color"])
-    emission.inputs["Strength"].default_value = 1.0
+    _link(tree, color, emission.inputs["Color"])
+    _set(emission.inputs["Strength"], "default_value", 1.0)
     # An AOV Output per term pass the model group provides (``term_passes``), none else.
     for i, (role, aov_name) in enumerate(AOV_ROLES.items()):
         aov = _sync_role(material, nodes, role, "ShaderNodeOutputAOV",
                          model_group is not None and aov_name in group.outputs,
                          (x + 250.0, 150.0 - 150.0 * i))
         if aov is not None:
-            aov.aov_name = aov_name
-            tree.links.new(group.outputs[aov_name], aov.inputs["Color"])
+            _set(aov, "aov_name", aov_name)
+            _link(tree, group.outputs[aov_name], aov.inputs["Color"])
     if own is None:
-        tree.links.new(emission.outputs[0], output.inputs["Surface"])
+        _link(tree, emission.outputs[0], output.inputs["Surface"])
     else:
         assert flag is not None  # synced with own
         flag.attribute_type, flag.attribute_name = "OBJECT", OBJECT_FLAG
         _route_own(tree, mixes, linked, flag.outputs["Fac"], emission, output)
     for other in tree.nodes:
         if other.bl_idname == "ShaderNodeOutputMaterial" and not is_owned(material, other):
-            other.target = "ALL"
-    output.target = "ALL"
+            _set(other, "target", "ALL")
+    _set(output, "target", "ALL")
     if ROLE_BAKE_OUTPUT not in nodes:  # a bake on show stays on show (bake_nodes.py)
-        output.is_active_output = True
+        _set(output, "is_active_output", True)
     # Cycles would build a light tree over every emissive triangle of the look, which no
     # ray ever samples (the look has no BSDF): same image, about 150 ms less per render.
-    material.cycles.emission_sampling = "NONE"
+    _set(material.cycles, "emission_sampling", "NONE")
+
+
+# An update pass finds most of the material as it would make it. Each edit of the tree
+# updates it and everything that uses it, so what already is as wanted is left alone.
+def _set(owner: bpy.types.bpy_struct, prop: str, value: object) -> None:
+    if getattr(owner, prop) != value:
+        setattr(owner, prop, value)
+
+
+def _link(tree: bpy.types.NodeTree, source: bpy.types.NodeSocket,
+          destination: bpy.types.NodeSocket) -> None:
+    if not any(link.from_socket == source for link in destination.links):
+        tree.links.new(source, destination)
 
 
 def _route_own(tree: bpy.types.NodeTree, mixes: dict, linked: dict, has_look,
