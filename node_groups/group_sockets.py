@@ -120,7 +120,7 @@ def _template(tree_type: str, inputs: list[SocketSpec],
             for spec in specs:
                 _apply_spec(template.interface.new_socket(spec.name, in_out=in_out,
                                                           socket_type=spec.socket_type), spec)
-        template.nodes.new("NodeGroupInput")
+        template.nodes.new("NodeGroupInput").location = (-250.0, 0.0)
         template.nodes.new("NodeGroupOutput")
     return template
 
@@ -185,6 +185,5 @@ def group_io(tree: bpy.types.NodeTree, width: float) -> tuple[bpy.types.Node, bp
     """The Group Input and Group Output nodes of a group from :func:`ensure_group`, placed
     ``width`` apart."""
     group_in, group_out = tree.nodes[:2]
-    group_in.location = (-250.0, 0.0)
     group_out.location = (width + 150.0, 0.0)
     return group_in, group_out

@@ -157,7 +157,6 @@ def emit(tree: bpy.types.NodeTree, outputs: list[Expr], bind: Mapping[str, objec
         row = rows.get(d, 0)
         rows[d] = row + 1
         node.location = (origin[0] + d * COLUMN_WIDTH, origin[1] - row * ROW_HEIGHT)
-        node.hide = False
         if e.label:
             node.label = e.label
         made[id(e)] = out

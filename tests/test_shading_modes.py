@@ -191,6 +191,42 @@ def test_colors_follow_a_moving_light_without_an_operator(gl):
     assert np.abs(_colors(mesh, "gl_lighting_color") - expected).max() <= TOLERANCE
 
 
+def test_objects_whose_materials_differ_only_in_values_each_read_their_own(gl):
+    """Object groups that differ only in their materials are copies of the first one built
+    (``geometry_model.build_object_group``): each reads its own materials, live."""
+    cam = _camera()
+    lights = [_light("POINT", (-3.0, -2.0, 1.0), linear_attenuation=0.2),
+              _light("SUN", (0, 0, 5), (math.radians(-30), math.radians(20), 0),
+                     specular=(0.5, 0.5, 0.5))]
+    objects = []
+    for i in range(3):
+        bpy.ops.mesh.primitive_uv_sphere_add(segments=8, ring_count=4, radius=0.8,
+                                             location=(2.0 * i - 2.0, 0.0, 0.0))
+        obj = bpy.context.active_object
+        top = _material(f"Top{i}", diffuse=(0.2 + 0.3 * i, 0.5, 0.1),
+                        specular=(0.5, 0.5, 0.5), shininess=10.0 + 5.0 * i)
+        bottom = _material(f"Bottom{i}", diffuse=(0.1, 0.2 + 0.3 * i, 0.9),
+                           specular=(0.3, 0.2, 0.3), shininess=8.0)
+        obj.data.materials.append(top)
+        obj.data.materials.append(bottom)
+        for polygon in obj.data.polygons:
+            polygon.material_index = int(polygon.center.z > 0)
+        objects.append((obj, {0: top, 1: bottom}))
+    bpy.context.scene.gl_lighting.shading = "GOURAUD"
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    assert len({obj.modifiers["GL Lighting"].node_group for obj, _ in objects}) == 3
+    objects[2][1][1].gl_lighting.diffuse = (0.9, 0.9, 0.1)  # a value of a copy's material
+    bpy.context.view_layer.update()
+    for obj, materials in objects:
+        mesh = _evaluated_mesh(obj)
+        points, normals, material_index = _corner_data(mesh)
+        points, normals = _world(obj, points, normals)
+        expected = _expected(points, normals, material_index, False, cam, lights, materials,
+                             ref.scene())
+        assert np.abs(_colors(mesh, "gl_lighting_color") - expected).max() <= TOLERANCE, \
+            obj.name
+
+
 def test_switching_back_to_phong_removes_the_modifier_and_vertex_groups(gl):
     obj, *_ = _scene("GOURAUD")
     modifiers_before = [m.name for m in obj.modifiers]
