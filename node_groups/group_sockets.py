@@ -163,8 +163,13 @@ def finish_rebuilds(unused: Callable[[], Iterable[bpy.types.NodeTree]] = tuple) 
     """Put every group rebuilt aside in this pass in place of the one it replaces: all users
     move over, the old group goes, the new one takes its name. The groups ``unused`` names
     once the users have moved go in the same removal (each removal scans the whole file)."""
+    # Each remap scans the whole file (13 ms at 2,000 objects). A group that lost its last
+    # user already (the modifiers and materials took the new one) needs none, unless a node
+    # editor shows it, which is turned to the new one.
+    shown = _in_node_editors()
     for old, new, _ in _pending:
-        old.user_remap(new)
+        if old.users or old.as_pointer() in shown:
+            old.user_remap(new)
     removed = {*(old for old, _, _ in _pending), *_templates.values(), *unused()}
     if removed:
         bpy.data.batch_remove(list(removed))
@@ -172,6 +177,13 @@ def finish_rebuilds(unused: Callable[[], Iterable[bpy.types.NodeTree]] = tuple) 
     while _pending:
         _, new, name = _pending.pop()
         new.name = name
+
+
+def _in_node_editors() -> set[int]:
+    """The trees (as pointers) a node editor shows, its nested groups included."""
+    return {path.node_tree.as_pointer() for screen in bpy.data.screens
+            for area in screen.areas for space in area.spaces if space.type == "NODE_EDITOR"
+            for path in space.path if path.node_tree is not None}
 
 
 def abandon_rebuilds() -> None:

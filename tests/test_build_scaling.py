@@ -101,3 +101,22 @@ def test_a_light_culled_out_rebuilds_only_what_held_it(gl):
     rebuilt = {name for name, pointer in after.items() if before.get(name) != pointer}
     # The right material's new model group and the one chunk that lost the spot.
     assert len(rebuilt) <= 2, sorted(rebuilt)
+
+
+def test_a_node_editor_showing_a_rebuilt_group_shows_its_replacement(gl):
+    # A rebuilt group nobody uses any more is not remapped (a scan of the whole file), but
+    # one a node editor shows is, so the editor follows.
+    _scene(3)
+    bpy.context.scene.gl_lighting.shading = "GOURAUD"
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    ball = bpy.data.objects["Ball0"]
+    shown = ball.modifiers["GL Lighting"].node_group
+    editor = next(space for screen in bpy.data.screens for area in screen.areas
+                  for space in area.spaces if space.type == "NODE_EDITOR")
+    editor.tree_type, editor.pin = "GeometryNodeTree", True
+    editor.node_tree = shown
+    name, pointer = shown.name, shown.as_pointer()
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}  # rebuilds the object groups
+    group = ball.modifiers["GL Lighting"].node_group
+    assert group.as_pointer() != pointer and group.name == name
+    assert editor.node_tree == group
