@@ -15,13 +15,25 @@ from dataclasses import dataclass, field
 
 import bpy
 import numpy as np
+from mathutils import Matrix
 
-from . import bake_compute, bake_nodes, baked_data, look, material_tree, stepped
+from ..node_groups.group_sockets import fit_name
+from . import (
+    bake_compute,
+    bake_nodes,
+    baked_data,
+    drawn,
+    look,
+    material_tree,
+    scene_reader,
+    stepped,
+)
 from .reporting import Outcome
 
 TARGETS = ("COLOR_ATTRIBUTE", "IMAGE")
 COLOR_SPACES = ("AS_IS", "DISPLAY")
 IMAGE_SIZES = (8, 16384)
+MAX_NAME_BYTES = 67  # the longest attribute name Blender keeps (4.2 and 5.0, measured)
 IMAGE_PREFIX = "GL Bake "
 BACK_SUFFIX = " Back"
 GEOMETRY_TYPES = {"CURVE", "SURFACE", "META", "FONT", "CURVES", "POINTCLOUD", "VOLUME",
@@ -48,7 +60,9 @@ class BakeOutcome(Outcome):
 
 
 def image_name(obj: bpy.types.Object) -> str:
-    return IMAGE_PREFIX + obj.name
+    """``GL Bake <object>``, shortened with a digest where Blender would cut it (found again
+    by the same name, never another object's)."""
+    return fit_name(IMAGE_PREFIX, obj.name)
 
 
 def _check_options(target: str, name: str, color_space: str, image_size: int) -> list[str]:
@@ -60,6 +74,12 @@ def _check_options(target: str, name: str, color_space: str, image_size: int) ->
                         f"not {color_space!r}")
     if target == "COLOR_ATTRIBUTE" and not name.strip():
         problems.append("the attribute name is empty")
+    elif target == "COLOR_ATTRIBUTE" and name.startswith("."):
+        problems.append(f"the attribute name {name!r} begins with '.', which marks "
+                        "Blender's internal attributes (hidden in the interface)")
+    elif target == "COLOR_ATTRIBUTE" and len((name + BACK_SUFFIX).encode()) > MAX_NAME_BYTES:
+        problems.append(f"the attribute name is too long: with '{BACK_SUFFIX}' (the back "
+                        f"side's) it must fit in Blender's {MAX_NAME_BYTES} bytes")
     if target == "IMAGE" and not IMAGE_SIZES[0] <= image_size <= IMAGE_SIZES[1]:
         problems.append(f"image_size {image_size} is out of range "
                         f"({IMAGE_SIZES[0]}–{IMAGE_SIZES[1]})")
@@ -73,9 +93,11 @@ def _candidates(scene: bpy.types.Scene, selected: list[bpy.types.Object] | None,
     lit = look.applied_objects(scene)[1]
     problems = []
     if selected is None:
-        objects = [o for o in lit if o.type == "MESH"]
+        objects = [o for o in lit if o.type == "MESH" and o.data.polygons]
         skipped += [f"'{o.name}' is a {o.type.lower()} object: convert it to a mesh to bake "
                     "its look" for o in lit if o.type != "MESH"]
+        skipped += [f"'{o.name}' has no faces: nothing to bake" for o in lit
+                    if o.type == "MESH" and not o.data.polygons]
     else:
         lit_ids = {o.as_pointer() for o in lit}
         objects = []
@@ -84,6 +106,8 @@ def _candidates(scene: bpy.types.Scene, selected: list[bpy.types.Object] | None,
                 problems.append(f"'{obj.name}' is a {obj.type.lower()} object, not a mesh")
             elif obj.type == "MESH" and obj.as_pointer() not in lit_ids:
                 problems.append(f"'{obj.name}' has no GL look (apply it first)")
+            elif obj.type == "MESH" and not obj.data.polygons:
+                problems.append(f"'{obj.name}' has no faces to bake")
             elif obj.type == "MESH":
                 objects.append(obj)
     users: dict[int, list[str]] = {}
@@ -200,9 +224,40 @@ class Bake:
         self.shadings = look.object_shadings(scene, self.objects)[0]
         self.lighting = bake_compute.Lighting.read(scene)
         self.depsgraph = bpy.context.evaluated_depsgraph_get()
+        self.copies: dict[int, str] = {}  # object → a warning if baked: drawn several times
+        self.matrices = self._placed()
         self.results: list[bake_compute.Result] = []
         self.clamped: list[str] = []
         self.done = 0
+
+    def _placed(self) -> dict[int, Matrix]:
+        """Where each object is lit: where it is drawn, as the live look lights each drawn
+        copy (an object only a collection instance draws, its collection excluded, is lit
+        there). One drawn several times has one set of colours: lit where it stands (or
+        its first instance draws it), with a warning (``copies``)."""
+        matrices = {o.as_pointer(): o.matrix_world.copy() for o in self.objects}
+        instanced = look.instanced_objects(self.scene)
+        if not instanced.intersection(matrices):  # the walk below costs 0.5 ms an object
+            return matrices
+        found = drawn.draws(self.objects, self.depsgraph)
+        for obj in self.objects:
+            seen = found[obj.as_pointer()]
+            own = [d for d in seen if not d.instancer]
+            if not seen or own:  # not drawn in the viewport (hidden there) or drawn itself
+                chosen = None
+            else:
+                chosen = seen[0]
+                matrices[obj.as_pointer()] = chosen.matrix_world
+            if len(seen) > 1:
+                by = sorted({d.instancer for d in seen if d.instancer})
+                where = "where it stands" if chosen is None else \
+                    f"where '{chosen.instancer}' draws it"
+                self.copies[obj.as_pointer()] = (
+                    f"'{obj.name}' is drawn {len(seen)} times (by "
+                    f"{', '.join(repr(n) for n in by)}{' and itself' if own else ''}): its "
+                    f"one set of colours is lit {where}, and every copy shows it (make the "
+                    "instances real to bake each)")
+        return matrices
 
     @property
     def total(self) -> int:
@@ -212,17 +267,24 @@ class Bake:
     def next_name(self) -> str:
         return self.objects[self.done].name if self.done < self.total else ""
 
+    @property
+    def share_done(self) -> float:
+        return self.done / max(self.total, 1)
+
     def step(self) -> bool:
         """Compute the next object; False once every object is computed."""
         if self.done == self.total:
             return False
         obj = self.objects[self.done]
-        result, clamped = bake_compute.compute(obj, self.depsgraph, self.lighting,
+        result, clamped = bake_compute.compute(obj, self.matrices[obj.as_pointer()],
+                                               self.depsgraph, self.lighting,
                                                self.shadings[obj.name_full], self.target,
                                                self.color_space, self.image_size,
                                                self.report.skipped)
         if result is not None:
             self.results.append(result)
+            if obj.as_pointer() in self.copies:
+                self.report.warnings.append(self.copies[obj.as_pointer()])
         if clamped:
             self.clamped.append(obj.name)
         self.done += 1
@@ -258,14 +320,22 @@ class Bake:
                 bake_nodes.show_attribute(material, name, back)
             else:
                 bake_nodes.show_image(material, result.image, result.uv_map)
-        unbaked = sorted({o.name for o in look.applied_objects(self.scene)[1]
-                          if o.as_pointer() not in baked
-                          and any(s.material and s.material.name_full in materials
-                                  for s in o.material_slots)})
+        lit = {o.as_pointer() for o in look.applied_objects(self.scene)[1]}
+        sharing = [o for o in scene_reader.scene_objects(self.scene)
+                   if o.as_pointer() not in baked and o.type in look.SURFACE_TYPES
+                   and any(s.material and s.material.name_full in materials
+                           for s in o.material_slots)]
+        unbaked = sorted(o.name for o in sharing if o.as_pointer() in lit)
         if unbaked:
             report.warnings.append(f"{', '.join(repr(n) for n in unbaked)} share a baked "
                                    "material but were not baked: they show it without the "
                                    "bake")
+        unlit = sorted(o.name for o in sharing if o.as_pointer() not in lit)
+        if unlit:
+            report.warnings.append(f"{', '.join(repr(n) for n in unlit)} share a baked "
+                                   "material without having the GL look: renders show their "
+                                   "own shader, a glTF export the baked material (the "
+                                   "exporter reads the active output only)")
         return report
 
 

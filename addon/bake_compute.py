@@ -10,9 +10,10 @@ from dataclasses import dataclass
 
 import bpy
 import numpy as np
+from mathutils import Matrix
 
 from ..node_groups.equation import bake_math, model, numpy_shading
-from . import scene_reader, scene_values
+from . import drawn, scene_reader, scene_values
 
 
 @dataclass
@@ -28,7 +29,9 @@ class Lighting:
     @classmethod
     def read(cls, scene: bpy.types.Scene) -> Lighting:
         reading = scene_reader.read_scene(scene)
-        return cls(reading.features, [scene_values.light(s) for s in reading.sources],
+        view_layer = bpy.context.view_layer  # the bake's scene is the active one
+        return cls(reading.features,
+                   [scene_values.light(s, view_layer) for s in reading.sources],
                    scene_values.view(scene), scene_values.global_ambient(scene),
                    scene.gl_lighting.prune)
 
@@ -69,8 +72,8 @@ class Geometry:
     normal_matrix: np.ndarray  # row vectors: n · M⁻¹ = (M⁻ᵀ n)ᵀ
 
     @classmethod
-    def read(cls, obj: bpy.types.Object, mesh: bpy.types.Mesh) -> Geometry:
-        matrix = np.array(obj.matrix_world, dtype=np.float32)
+    def read(cls, mesh: bpy.types.Mesh, matrix_world: Matrix) -> Geometry:
+        matrix = np.array(matrix_world, dtype=np.float32)
         linear = matrix[:3, :3]
         try:
             normal_matrix = np.linalg.inv(linear.astype(np.float64)).astype(np.float32)
@@ -153,12 +156,16 @@ def _texel_colors(lighting: Lighting, obj: bpy.types.Object, mesh: bpy.types.Mes
     return bake_math.pad(image.reshape(size, size, 3), covered.reshape(size, size))
 
 
-def compute(obj: bpy.types.Object, depsgraph, lighting: Lighting, shading: str,
-            target: str, color_space: str, image_size: int, skipped: list[str]
-            ) -> tuple[Result | None, bool]:
-    """One object's colours ready to store, or None (skipped, with the reason in
-    ``skipped``); and whether clamping to 0..1 changed them."""
+def compute(obj: bpy.types.Object, matrix_world: Matrix, depsgraph, lighting: Lighting,
+            shading: str, target: str, color_space: str, image_size: int,
+            skipped: list[str]) -> tuple[Result | None, bool]:
+    """One object's colours, lit where ``matrix_world`` draws it, ready to store, or None
+    (skipped, with the reason in ``skipped``); and whether clamping to 0..1 changed
+    them."""
     evaluated = obj.evaluated_get(depsgraph)
+    if not evaluated.is_evaluated:  # its own data: no modifiers, no shape keys
+        skipped.append(f"'{obj.name}' is {drawn.NOT_EVALUATED}: enable it there to bake it")
+        return None, False
     mesh = evaluated.data
     if target == "COLOR_ATTRIBUTE" and (len(mesh.loops), len(mesh.polygons)) != (
             len(obj.data.loops), len(obj.data.polygons)):
@@ -171,7 +178,7 @@ def compute(obj: bpy.types.Object, depsgraph, lighting: Lighting, shading: str,
     if uv_map and uv_map not in mesh.uv_layers:
         skipped.append(f"'{obj.name}': its modifiers remove the UV map '{uv_map}'")
         return None, False
-    geometry = Geometry.read(evaluated, mesh)
+    geometry = Geometry.read(mesh, matrix_world)
     if target == "IMAGE":
         sides = [_texel_colors(lighting, obj, mesh, geometry, uv_map, image_size)]
     else:

@@ -54,6 +54,14 @@ class LookError(Exception):
     """The GL look cannot be applied as asked; nothing was changed."""
 
 
+# The progress bar's weights of Apply's steps, in units of one light's nodes in a group:
+# building a model group or vertex model costs about 3 ms per light and 10 to 20 ms besides
+# (measured at 8 and 32 lights; less where it finds the lights' term groups built), an
+# object's group about 2 ms per material slot, a step whose groups are built 3 to 30 µs.
+GROUP_WEIGHT = 5.0
+SLOT_WEIGHT = 0.7
+STEP_WEIGHT = 0.002
+
 # Lights one material may hold with term passes on and still fit Cycles' SVM stack, measured
 # with every term on (tests/test_term_passes.py): 32 fit, 40 do not. Without passes 128 fit.
 TERM_PASS_LIGHTS = 32
@@ -299,15 +307,17 @@ class Build:
     each :meth:`step` builds the groups of one material or object, into new groups or fresh
     copies of the groups in use (``group_sockets.ensure_group``), so nothing the file shows
     changes; :meth:`write` puts them into the materials and modifiers; :meth:`cancel` removes
-    what the steps built. Refused (LookError, nothing changed) when one of the user's groups
+    what the steps built, and takes back ``taken_up`` (the take-up of a 0.1.0 look this
+    pass needed). Refused (LookError, nothing changed) when one of the user's groups
     carries one of our names."""
 
     def __init__(self, scene: bpy.types.Scene, materials: list[bpy.types.Material],
                  objects: list[bpy.types.Object], report: LookOutcome,
-                 applying: bool = False) -> None:
+                 applying: bool = False, taken_up: legacy_looks.TakeUp | None = None) -> None:
         _refuse_foreign_groups()
         self.scene, self.materials, self.objects, self.report = scene, materials, objects, report
         self.applying = applying  # write also marks the scene applied
+        self.taken_up = taken_up
         self._before = {tree.as_pointer() for tree in bpy.data.node_groups}
         self.reading = reading = scene_reader.read_scene(scene)
         report.warnings += reading.warnings + unreadable_values(scene, reading, materials)
@@ -338,10 +348,49 @@ class Build:
         self.object_groups: list[tuple[bpy.types.Object, bpy.types.NodeTree | None]] = []
         self.object_group_models: dict[object, ObjectGroup] = {}
         self.done = 0
+        # Each object's shading and, lit per vertex or face, its slots' features and the key
+        # of its group.
+        self.object_plans = [self._object_plan(o, self.shadings[o.name_full]) for o in objects]
+        self.weights = self._step_weights()
+        self._work, self._work_done = sum(self.weights), 0.0
 
     @property
     def total(self) -> int:
         return len(self.materials) + len(self.objects)
+
+    @property
+    def share_done(self) -> float:
+        return self._work_done / self._work if self._work else 1.0
+
+    def _step_weights(self) -> list[float]:
+        """Each step's work, in units of one light's nodes: a step that builds a group no
+        earlier step built weighs it (a model group or vertex model by its lights, an
+        object's group by its slots), any other next to nothing (the steps' caches hit)."""
+        built: set[object] = set()
+        lights = len(self.reading.sources)
+
+        def first(key: object, weight: float) -> float:
+            if key in built:
+                return 0.0
+            built.add(key)
+            return weight
+
+        weights = []
+        for material in self.materials:
+            weight = STEP_WEIGHT
+            if "PHONG" in self._modes(material):
+                features, dropped = self.planned[material.name_full]
+                weight += first(("model", features, dropped),
+                                GROUP_WEIGHT + lights - len(dropped))
+            weights.append(weight)
+        for shading, slots, group in self.object_plans:
+            weight = STEP_WEIGHT
+            if slots:
+                weight += sum(first(("vertex", features, shading), GROUP_WEIGHT + lights)
+                              for _, features in slots)
+                weight += first(group, SLOT_WEIGHT * len(slots))
+            weights.append(weight)
+        return weights
 
     @property
     def next_name(self) -> str:
@@ -359,12 +408,25 @@ class Build:
         if self.done < len(self.materials):
             self._material_step(self.materials[self.done])
         else:
-            self._object_step(self.objects[self.done - len(self.materials)])
+            index = self.done - len(self.materials)
+            self._object_step(self.objects[index], *self.object_plans[index])
+        self._work_done += self.weights[self.done]
         self.done += 1
         return self.done < self.total
 
+    def _modes(self, material: bpy.types.Material) -> set[str]:
+        return {self.shadings[o.name_full] for o in self.users.get(material.name_full, [])}
+
+    def _slot_features(self, obj: bpy.types.Object
+                       ) -> list[tuple[bpy.types.Material | None, MaterialFeatures]]:
+        """Each slot's material and its features; slots without an editable material light
+        with GL's default material."""
+        return [(m, self.features[m.name_full]) if m is not None and m.name_full in self.features
+                else (None, scene_reader.default_material_features())
+                for m in (slot.material for slot in obj.material_slots)]
+
     def _material_step(self, material: bpy.types.Material) -> None:
-        modes = {self.shadings[o.name_full] for o in self.users.get(material.name_full, [])}
+        modes = self._modes(material)
         model = None
         if "PHONG" in modes:
             key = self.planned[material.name_full]
@@ -406,34 +468,42 @@ class Build:
                 shading, self.cache)
         return self.vertex_models[key]
 
-    def _object_step(self, obj: bpy.types.Object) -> None:
-        if self.shadings[obj.name_full] == "PHONG":
+    def _object_plan(self, obj: bpy.types.Object, shading: str
+                     ) -> tuple[str, list[tuple[bpy.types.Material | None, MaterialFeatures]],
+                                str]:
+        """(shading, each slot's material and features, the key of the object's group: its
+        slots, their vertex models (one per features and shading) and the instances that
+        draw it); lit per pixel, no slots and no key."""
+        if shading == "PHONG":
+            return shading, [], ""
+        slots = self._slot_features(obj)
+        return shading, slots, repr((
+            [(m.name_full if m else None, features) for m, features in slots], shading,
+            [(s, chain_identity(chain)) for s, chain in sorted(self.placement.slots(obj).items())]))
+
+    def _object_step(self, obj: bpy.types.Object, shading: str,
+                     slot_features: list[tuple[bpy.types.Material | None, MaterialFeatures]],
+                     key: str) -> None:
+        if shading == "PHONG":
             self.object_groups.append((obj, None))
             return
-        shading = cast(Shading, self.shadings[obj.name_full])  # not PHONG: FLAT or GOURAUD
-        # Slots without an editable material light with GL's default material.
-        features = self.features
-        slots = [(m, self._vertex_model(features[m.name_full], shading))
-                 if m is not None and m.name_full in features
-                 else (None, self._vertex_model(scene_reader.default_material_features(),
-                                                shading))
-                 for m in (slot.material for slot in obj.material_slots)]
-        instances = self.placement.slots(obj)
-        key = repr(([(m.name_full if m else None, group_sockets.final_name(g))
-                     for m, g in slots],
-                    [(s, chain_identity(chain)) for s, chain in sorted(instances.items())]))
         if key not in self.cache:
-            self.cache[key] = build_object_group(slots, shading,
-                                                 self.reading.features.two_sided, instances,
+            mode = cast(Shading, shading)  # not PHONG: FLAT or GOURAUD
+            slots = [(m, self._vertex_model(features, mode)) for m, features in slot_features]
+            self.cache[key] = build_object_group(slots, mode, self.reading.features.two_sided,
+                                                 self.placement.slots(obj),
                                                  self.object_group_models)
         self.object_groups.append((obj, self.cache[key]))
 
     def cancel(self) -> None:
-        """Remove every group the steps made: the fresh copies and the new ones."""
+        """Remove every group the steps made (the fresh copies and the new ones), then undo
+        the take-up (which marked 0.1.0's groups generated)."""
         group_sockets.abandon_rebuilds()
         bpy.data.batch_remove([tree for tree in bpy.data.node_groups
                                if tree.as_pointer() not in self._before
                                and group_sockets.is_generated(tree)])
+        if self.taken_up is not None:
+            self.taken_up.undo()
 
     def write(self) -> LookOutcome:
         """Build what is left, then give the materials and objects their groups."""
@@ -452,6 +522,7 @@ class Build:
                     vertex_shading.remove_modifier(obj)
                 else:
                     vertex_shading.ensure_modifier(obj, group)
+            _take_off_undrawn(self.scene)
         except BaseException:
             group_sockets.abandon_rebuilds()
             raise
@@ -469,22 +540,27 @@ def start_apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | No
     """The pass that gives the objects (default: every object of the scene; a collection
     instance: the objects it draws) the GL look; objects that have it already keep it
     (Apply to Selected adds to them). A look of GL
-    Lighting 0.1.0 is taken up first (``legacy_looks``)."""
-    legacy_looks.take_up(scene)
-    report = LookOutcome()
-    candidates = scene_reader.drawn_objects(scene.objects if objects is None else objects)
-    materials, lit = _collect(scene, candidates, report)
-    if not materials:
-        raise LookError("Nothing to light: " + ("; ".join(report.skipped) or (
-            "the scene has no objects with a surface" if objects is None
-            else "none of the given objects has a surface or draws one")))
-    _note_other_scenes(scene, lit, report)
-    earlier_materials, earlier = applied_objects(scene)
-    materials += [m for m in earlier_materials if m not in materials]
-    lit_pointers = {o.as_pointer() for o in lit}
-    return Build(scene, materials,
-                 lit + [o for o in earlier if o.as_pointer() not in lit_pointers], report,
-                 applying=True)
+    Lighting 0.1.0 is taken up first (``legacy_looks``), and taken back if the pass is
+    refused or cancelled."""
+    taken_up = legacy_looks.take_up(scene)
+    try:
+        report = LookOutcome()
+        candidates = scene_reader.drawn_objects(scene.objects if objects is None else objects)
+        materials, lit = _collect(scene, candidates, report)
+        if not materials:
+            raise LookError("Nothing to light: " + ("; ".join(report.skipped) or (
+                "the scene has no objects with a surface" if objects is None
+                else "none of the given objects has a surface or draws one")))
+        _note_other_scenes(scene, lit, report)
+        earlier_materials, earlier = applied_objects(scene)
+        materials += [m for m in earlier_materials if m not in materials]
+        lit_pointers = {o.as_pointer() for o in lit}
+        return Build(scene, materials,
+                     lit + [o for o in earlier if o.as_pointer() not in lit_pointers], report,
+                     applying=True, taken_up=taken_up)
+    except BaseException:
+        taken_up.undo()
+        raise
 
 
 def apply(scene: bpy.types.Scene, objects: Iterable[bpy.types.Object] | None = None,
@@ -536,11 +612,32 @@ def applied_materials(scene: bpy.types.Scene) -> list[bpy.types.Material]:
 
 def update(scene: bpy.types.Scene) -> LookOutcome:
     """Rebuild the GL trees of the scene's applied materials in place (lights or features
-    changed)."""
+    changed, objects no longer drawn)."""
     materials, objects = applied_objects(scene)
-    if not materials:
-        return LookOutcome()
-    return stepped.run(Build(scene, materials, objects, LookOutcome()))
+    if materials:
+        return stepped.run(Build(scene, materials, objects, LookOutcome()))
+    _take_off_undrawn(scene)
+    instancers.tag(scene, instancers.Placement(), _shown_by_other_applied_scenes(scene))
+    remove_unused_groups()
+    return LookOutcome()
+
+
+def _take_off_undrawn(scene: bpy.types.Scene) -> None:
+    """Objects neither ``scene`` nor another applied scene draws any more (their collection
+    deleted, or unlinked from the Empties) lose what holds only where they were drawn: the
+    Flat/Gouraud modifier, whose drivers read the instances that drew them, and a slot tag.
+    Their flag and materials stay, so drawn again they get the look back at the next
+    update; Revert takes those (``_left_behind``)."""
+    marked = [o for o in bpy.data.objects if o.library is None
+              and (vertex_shading.RECORD in o or instancers.TAG in o)]
+    if not marked:
+        return
+    drawn = {o.as_pointer() for s in bpy.data.scenes if s == scene or s.gl_lighting.is_applied
+             for o in scene_reader.scene_objects(s)}
+    for obj in marked:
+        if obj.as_pointer() not in drawn:
+            vertex_shading.remove_modifier(obj)
+            obj.pop(instancers.TAG, None)
 
 
 def _left_behind(scene: bpy.types.Scene) -> tuple[list[bpy.types.Material],

@@ -49,6 +49,10 @@ NODE_NAMES = {ROLE_GROUP: "GL Lighting", ROLE_EMISSION: "GL Lighting Emission",
 # AOV Output nodes of the term passes, one per pass: role "aov <field>".
 AOV_ROLES = {f"aov {field}": name for field, name in TERM_PASSES.items()}
 NODE_NAMES |= {role: f"{name} AOV" for role, name in AOV_ROLES.items()}
+# Where objects without the look share the material: each pass times the look's flag, so
+# their pixels stay 0 in it, as everywhere the look does not light (role "aov gate <field>").
+AOV_GATE_ROLES = {role: role.replace("aov", "aov gate", 1) for role in AOV_ROLES}
+NODE_NAMES |= {gate: f"{AOV_ROLES[role]} Where Lit" for role, gate in AOV_GATE_ROLES.items()}
 NODE_COLOR = (0.55, 0.35, 0.15)
 
 
@@ -131,12 +135,20 @@ def new_owned(material: bpy.types.Material, role: str, bl_idname: str,
     return node
 
 
-def _remove_owned_drivers(tree: bpy.types.NodeTree, nodes) -> None:
-    if tree.animation_data is None:
+def _remove_owned_drivers(material: bpy.types.Material, nodes) -> None:
+    """Remove the drivers of our ``nodes``; animation data left empty that the tree did not
+    have before Apply goes too (Phong drives the model group, Flat/Gouraud do not: a round
+    trip leaves the tree as it was)."""
+    tree = material.node_tree
+    animation = tree.animation_data
+    if animation is None:
         return
     prefixes = tuple(f'nodes["{n.name}"]' for n in nodes)
-    for fcurve in [fc for fc in tree.animation_data.drivers if fc.data_path.startswith(prefixes)]:
-        tree.animation_data.drivers.remove(fcurve)
+    for fcurve in [fc for fc in animation.drivers if fc.data_path.startswith(prefixes)]:
+        animation.drivers.remove(fcurve)
+    if not material[BACKUP]["had_animation"] and not animation.drivers \
+            and animation.action is None:
+        tree.animation_data_clear()
 
 
 def _input_names(group: bpy.types.NodeTree | None) -> list[str]:
@@ -173,7 +185,7 @@ def _sync_role(material: bpy.types.Material, nodes: dict, role: str, bl_idname: 
     tree = material.node_tree
     node = nodes.get(role)
     if node is not None and not needed:
-        _remove_owned_drivers(tree, (node,))
+        _remove_owned_drivers(material, (node,))
         tree.nodes.remove(node)
         nodes.pop(role)
         return None
@@ -237,7 +249,7 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
     keep_drivers = model_group is not None and _fully_driven(tree, group) \
         and _input_names(group.node_tree) == _input_names(model_group)
     if not keep_drivers:
-        _remove_owned_drivers(tree, (group,))
+        _remove_owned_drivers(material, (group,))
     primary = model_group or vertex_group
     if group.node_tree is not primary:
         group.node_tree = primary
@@ -255,12 +267,21 @@ def apply(material: bpy.types.Material, scene: bpy.types.Scene,
     _set(emission.inputs["Strength"], "default_value", 1.0)
     # An AOV Output per term pass the model group provides (``term_passes``), none else.
     for i, (role, aov_name) in enumerate(AOV_ROLES.items()):
-        aov = _sync_role(material, nodes, role, "ShaderNodeOutputAOV",
-                         model_group is not None and aov_name in group.outputs,
+        wanted = model_group is not None and aov_name in group.outputs
+        aov = _sync_role(material, nodes, role, "ShaderNodeOutputAOV", wanted,
                          (x + 250.0, 150.0 - 150.0 * i))
+        gate = _sync_role(material, nodes, AOV_GATE_ROLES[role], "ShaderNodeVectorMath",
+                          wanted and flag is not None, (x + 100.0, 150.0 - 150.0 * i))
         if aov is not None:
             _set(aov, "aov_name", aov_name)
-            _link(tree, group.outputs[aov_name], aov.inputs["Color"])
+            term = group.outputs[aov_name]
+            if gate is not None:
+                assert flag is not None  # the gate is synced with it
+                _set(gate, "operation", "MULTIPLY")
+                _link(tree, term, gate.inputs[0])
+                _link(tree, flag.outputs["Fac"], gate.inputs[1])
+                term = gate.outputs[0]
+            _link(tree, term, aov.inputs["Color"])
     if own is None:
         _link(tree, emission.outputs[0], output.inputs["Surface"])
     else:
@@ -326,7 +347,7 @@ def revert(material: bpy.types.Material) -> None:
     tree = material.node_tree
     if tree is not None:
         nodes = list(owned_nodes(material).values())
-        _remove_owned_drivers(tree, nodes)
+        _remove_owned_drivers(material, nodes)
         for node in nodes:
             tree.nodes.remove(node)
         for name, target in record["targets"].items():
@@ -338,9 +359,6 @@ def revert(material: bpy.types.Material) -> None:
         active = tree.nodes.get(record["active_node"])
         if active is not None:
             tree.nodes.active = active
-        if not record["had_animation"] and tree.animation_data is not None \
-                and not tree.animation_data.drivers and tree.animation_data.action is None:
-            tree.animation_data_clear()
     sampling = record.get("emission_sampling", "")
     if sampling:
         material.cycles.emission_sampling = sampling

@@ -2,7 +2,9 @@
 (``look.Build``) are jobs of steps, run at once from scripts and in the background (a line per
 step on stdout there), or modal from the UI, with the window manager's progress and Esc to
 cancel. A job changes nothing the user has before :meth:`Job.write`, and :meth:`Job.cancel`
-takes away whatever its steps made, so a cancelled job leaves the file as it was."""
+takes away whatever its steps made, so a cancelled job leaves the file as it was. The
+progress bar shows the share of the work done (``Job.share_done``: a job whose steps differ
+in cost weighs them), the lines and a script's callback count steps."""
 
 from __future__ import annotations
 
@@ -32,11 +34,23 @@ class Job(Protocol[Written]):
     @property
     def next_name(self) -> str: ...
 
+    @property
+    def share_done(self) -> float: ...  # the done steps' share of the work, 0 to 1
+
     def step(self) -> bool: ...  # run the next step; False once every step has run
 
     def write(self) -> Written: ...  # finish: what the user sees changes here
 
     def cancel(self) -> None: ...  # drop what the steps made
+
+
+# The jobs of the modal operators running now: the live sync (``sync``) waits until they
+# end, for nothing may change under a job that a cancel must take back.
+_modal_jobs: list[Job[Any]] = []
+
+
+def modal_job_running() -> bool:
+    return bool(_modal_jobs)
 
 
 def run(job: Job[Result], progress: Progress | None = None) -> Result:
@@ -55,10 +69,11 @@ def run(job: Job[Result], progress: Progress | None = None) -> Result:
     return job.write()
 
 
-def progress_reporter(context: bpy.types.Context, label: str) -> Progress:
-    """A progress callback: the window manager's progress indicator, and on stdout when
-    Blender runs in the background a line per step ("GL bake: 3/10 Cube"), or per percent
-    of the steps where there are more than 100."""
+def progress_reporter(context: bpy.types.Context, label: str, job: Job[Any]) -> Progress:
+    """A progress callback for ``run(job, …)``: the window manager's progress indicator
+    (the job's share of the work done), and on stdout when Blender runs in the background
+    a line per step ("GL bake: 3/10 Cube"), or per percent of the steps where there are
+    more than 100."""
     wm = context.window_manager
     started = False
     shown = -1
@@ -66,9 +81,9 @@ def progress_reporter(context: bpy.types.Context, label: str) -> Progress:
     def report(done: int, total: int, name: str) -> None:
         nonlocal started, shown
         if not started:
-            wm.progress_begin(0, max(total, 1))
+            wm.progress_begin(0.0, 1.0)
             started = True
-        wm.progress_update(done)
+        wm.progress_update(job.share_done)
         percent = done * 100 // max(total, 1)
         if bpy.app.background and (percent != shown or done == total or total <= 100):
             shown = percent
@@ -105,15 +120,20 @@ class SteppedOperator:
         if bpy.app.background or context.window is None:
             return self.execute(context)
         try:
-            self._job = self._job_for(context)
+            job = self._job_for(context)
         except self.refused as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
+        self._begin(context, job)
         wm = context.window_manager
-        wm.progress_begin(0, max(self._job.total, 1))
         self._timer = wm.event_timer_add(0.01, window=context.window)
         wm.modal_handler_add(self)
         return {"RUNNING_MODAL"}
+
+    def _begin(self, context: bpy.types.Context, job: Job[Any]) -> None:
+        self._job = job
+        _modal_jobs.append(job)
+        context.window_manager.progress_begin(0.0, 1.0)
 
     def modal(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
         job = self._job
@@ -134,7 +154,7 @@ class SteppedOperator:
         except Exception:
             self.cancel(context)
             raise
-        context.window_manager.progress_update(job.done)
+        context.window_manager.progress_update(job.share_done)
         if more:
             return {"RUNNING_MODAL"}
         self._stop(context)
@@ -151,4 +171,6 @@ class SteppedOperator:
             wm.event_timer_remove(self._timer)
             self._timer = None
         wm.progress_end()
+        if self._job in _modal_jobs:
+            _modal_jobs.remove(self._job)
         self._job = None

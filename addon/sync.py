@@ -4,7 +4,8 @@ Values (colours, transforms, attenuation) reach the trees through drivers and ne
 from here. What does: a light added, removed or retyped, a term switched on or off (a
 colour leaving or reaching black), a scene switch. The check compares a cheap signature of
 the scene's features with the last one built. Only edits run this; renders never do, so a
-file renders the same where the add-on is absent.
+file renders the same where the add-on is absent. It waits while a modal Apply or bake runs
+(``stepped``): a rebuild under the job would change what its cancel must leave as it was.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import sys
 import bpy
 from bpy.app.handlers import persistent
 
-from . import culling, look, scene_reader
+from . import culling, look, scene_reader, stepped
 
 _signatures: dict[int, object] = {}
 _failures: dict[int, str] = {}  # the last rebuild that failed, per scene, until one succeeds
@@ -34,6 +35,9 @@ def signature(scene: bpy.types.Scene) -> object:
             tuple((s.name, s.mode, s.visibility) for s in reading.sources),
             tuple(sorted(shadings.items())), shading.placement.key(),
             scene.gl_lighting.term_passes,
+            # a view layer added later needs the passes' AOVs (``passes.add``)
+            tuple(layer.name for layer in scene.view_layers)
+            if scene.gl_lighting.term_passes else (),
             tuple(sorted(planned.items())),
             tuple(sorted(look.with_users_elsewhere(materials, objects))),
             tuple(look.unreadable_values(scene, reading, materials)))
@@ -103,7 +107,7 @@ def values_changed(id_: bpy.types.ID) -> None:
 
 @persistent
 def _on_depsgraph_update(scene: bpy.types.Scene, depsgraph: bpy.types.Depsgraph) -> None:
-    if _busy or not scene.gl_lighting.is_applied:
+    if _busy or stepped.modal_job_running() or not scene.gl_lighting.is_applied:
         return
     scene = scene.original if scene.is_evaluated else scene
     moves_matter = None  # whether a move can change culling: found out only when needed

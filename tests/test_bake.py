@@ -199,6 +199,18 @@ def test_baking_twice_replaces(gl):
         assert not any(n[-4:-3] == "." and n[-3:].isdigit() for n in nodes), nodes
 
 
+def test_an_object_with_a_long_name_bakes_one_image_that_revert_removes(gl):
+    obj, *_ = _scene("GOURAUD")
+    obj.name = "B" * 250  # Blender keeps 63 bytes of it on 4.2, 255 on 5.0
+    obj.data.uv_layers.new(name="UVMap")
+    for _ in range(2):
+        assert bpy.ops.gl_lighting.bake(target="IMAGE", image_size=16) == {"FINISHED"}
+    images = [i.name for i in bpy.data.images if i.name.startswith("GL Bake")]
+    assert len(images) == 1 and images[0].startswith("GL Bake BBB"), images
+    assert bpy.ops.gl_lighting.revert() == {"FINISHED"}
+    assert not any(i.name.startswith("GL Bake") for i in bpy.data.images)
+
+
 def _plane_scene(size: float = 3.0):
     """A rotated, non-uniformly scaled plane whose UV map is its own x, y on [0, 1]², lit by
     a spot and a point light, with a specular material, seen by the camera."""
@@ -388,6 +400,10 @@ def test_bad_input_is_reported_at_once_and_changes_nothing(gl):
     painted = obj.data.color_attributes.new("Paint", "FLOAT_COLOR", "CORNER")
     painted.data[0].color = (0.1, 0.2, 0.3, 1.0)
     _assert_refused(["attribute 'Paint' that no bake made"], name="Paint")
+    _assert_refused(["begins with '.'"], name=".hidden")
+    _assert_refused(["too long", "67 bytes"], name="é" * 32)  # 64 bytes, 69 with ' Back'
+    assert bpy.ops.gl_lighting.bake(name="é" * 31) == {"FINISHED"}  # 67 with ' Back'
+    assert "é" * 31 in obj.data.color_attributes
 
 
 def test_a_linked_mesh_is_refused(gl, tmp_path):
@@ -503,3 +519,165 @@ def test_each_object_bakes_in_its_own_shading_and_curves_are_left_out(gl):
     per_face = np.split(colors, np.cumsum(sizes)[:-1])
     assert all(np.ptp(face, axis=0).max() == 0 for face in per_face)  # one colour a face
     assert np.ptp(colors, axis=0).max() > 0.05
+
+
+def test_bake_lights_with_the_lights_that_render_at_this_frame_in_this_view_layer(gl):
+    """A light keyed hidden from renders at the baked frame, one excluded in the active
+    view layer (another view layer renders it) and one whose Diffuse ray visibility is off
+    light the bake as they light the render: not at all, and without diffuse."""
+    obj, cam, (spot, point, sun), materials, scene_ref = _scene("GOURAUD")
+    scene = bpy.context.scene
+    spot.hide_render = False
+    spot.keyframe_insert("hide_render", frame=1)
+    spot.hide_render = True
+    spot.keyframe_insert("hide_render", frame=2)
+    point.visible_diffuse = False
+    suns = bpy.data.collections.new("Suns")
+    scene.collection.children.link(suns)
+    suns.objects.link(sun)
+    scene.collection.objects.unlink(sun)
+    scene.view_layers.new("With suns")
+    bpy.context.view_layer.layer_collection.children["Suns"].exclude = True
+    scene.frame_set(2)
+    assert bpy.ops.gl_lighting.bake() == {"FINISHED"}
+    no_diffuse = _ref_light(point)
+    no_diffuse["diffuse"] = np.zeros(3)
+    points, normals, material_index = _corner_data(obj.data)
+    points, normals = _world(obj, points, normals)
+    expected = np.zeros_like(points)
+    for index, material in materials.items():
+        chosen = material_index == index
+        expected[chosen] = ref.shade(
+            points[chosen], normals[chosen], np.zeros(chosen.sum(), dtype=bool),
+            eye=np.array(cam.matrix_world.translation),
+            view_axis=np.array(cam.matrix_world.col[2][:3]), lights=[no_diffuse],
+            material=_ref_material(material), scene=scene_ref)
+    assert np.abs(_colors(obj.data, "GL Bake") - expected).max() <= TOLERANCE
+
+
+def _instanced_asset(obj, location, rotation) -> bpy.types.Object:
+    """Move ``obj`` into a collection 'Asset' drawn by an Empty at ``location``."""
+    scene = bpy.context.scene
+    asset = bpy.data.collections.new("Asset")
+    scene.collection.children.link(asset)
+    asset.objects.link(obj)
+    scene.collection.objects.unlink(obj)
+    empty = _link(bpy.data.objects.new("Asset instance", None))
+    empty.instance_type, empty.instance_collection = "COLLECTION", asset
+    empty.location, empty.rotation_euler = location, rotation
+    return empty
+
+
+def test_an_object_drawn_only_by_a_collection_instance_is_baked_where_it_is_drawn(gl):
+    """The asset workflow: the asset's collection is excluded from the view layer and an
+    Empty draws it; the live look lights it where the Empty draws it, and so does the bake
+    (for GL, each drawn copy is its own vertex array)."""
+    obj, cam, lights, materials, scene_ref = _scene("GOURAUD")
+    empty = _instanced_asset(obj, (0.4, 1.5, -0.3), (0.0, 0.0, 0.7))
+    bpy.context.view_layer.layer_collection.children["Asset"].exclude = True
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    scene = bpy.context.scene
+    exact_render.set_up_exact_cycles(scene, 48, 36)
+    live = exact_render.render(scene)
+    report = gl.addon.bake.bake(scene)
+    assert report.objects == [obj.name] and not report.warnings
+    baked = exact_render.render(scene)
+    assert live.covered.sum() > 200 and np.array_equal(live.covered, baked.covered)
+    assert np.abs(live.color[live.covered] - baked.color[live.covered]).max() <= TOLERANCE
+    points, normals, material_index = _corner_data(obj.data)
+    m = np.array(empty.matrix_world @ obj.matrix_world)
+    points = points @ m[:3, :3].T + m[:3, 3]
+    normals = normals @ np.linalg.inv(m[:3, :3])
+    expected = _expected(points, normals, material_index, False, cam, lights, materials,
+                         scene_ref)
+    assert np.abs(_colors(obj.data, "GL Bake") - expected).max() <= TOLERANCE
+    assert np.abs(expected - _corner_reference(obj, cam, lights, materials, scene_ref)
+                  ).max() > 0.05  # lit where it stands, the bake would be wrong
+
+
+def test_an_object_drawn_twice_is_baked_where_it_stands_with_a_warning(gl):
+    obj, cam, lights, materials, scene_ref = _scene("GOURAUD")
+    _instanced_asset(obj, (0.4, 1.5, -0.3), (0.0, 0.0, 0.7))
+    arrayed = bpy.data.objects.new("Arrayed", obj.data.copy())
+    arrayed.modifiers.new("Array", "ARRAY")
+    bpy.data.collections["Asset"].objects.link(arrayed)
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    report = gl.addon.bake.bake(bpy.context.scene)
+    assert report.objects == [obj.name]
+    assert any(f"'{obj.name}' is drawn 2 times (by 'Asset instance' and itself)" in w
+               for w in report.warnings), report.warnings
+    assert any("'Arrayed': its modifiers change the topology" in s for s in report.skipped)
+    assert not any("'Arrayed' is drawn" in w for w in report.warnings)  # skipped: no colours
+    expected = _corner_reference(obj, cam, lights, materials, scene_ref)
+    assert np.abs(_colors(obj.data, "GL Bake") - expected).max() <= TOLERANCE
+
+
+def test_a_mesh_without_faces_is_left_out_with_a_note(gl):
+    """Edges only (a guide, a wire): nothing to colour, and no UV map to refuse."""
+    obj, _cam, _lights, materials, _scene_ref = _scene("GOURAUD")
+    obj.data.uv_layers.new(name="UVMap")
+    mesh = bpy.data.meshes.new("Wire")
+    mesh.from_pydata([(0, 0, 0), (1, 0, 0), (1, 1, 0)], [(0, 1), (1, 2)], [])
+    mesh.materials.append(materials[0])
+    wire = _link(bpy.data.objects.new("Wire", mesh))
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    for target in ("IMAGE", "COLOR_ATTRIBUTE"):
+        report = gl.addon.bake.bake(bpy.context.scene, target=target, image_size=16)
+        assert report.objects == [obj.name]
+        assert any("'Wire' has no faces" in s for s in report.skipped), report.skipped
+    assert "GL Bake" not in mesh.attributes and "gl_lighting_bake" not in mesh
+    for o in bpy.context.scene.objects:
+        o.select_set(o == wire)
+    _assert_refused(["'Wire' has no faces"], selected_only=True)
+
+
+def test_an_object_disabled_in_viewports_is_left_out_with_a_note(gl):
+    """Blender evaluates it for renders only: the viewport's depsgraph has no displaced
+    shape to light (the bake lit the undisplaced mesh, 0.24 off the render here)."""
+    obj, *_ = _scene("GOURAUD")
+    displace = obj.modifiers.new("Displace", "DISPLACE")
+    displace.strength = 0.5
+    assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
+    obj.hide_viewport = True
+    report = gl.addon.bake.bake(bpy.context.scene, image_size=16)
+    assert report.objects == []
+    assert any(f"'{obj.name}' is disabled in viewports" in s for s in report.skipped)
+    assert "GL Bake" not in obj.data.attributes
+
+
+
+@pytest.mark.parametrize("two_sided", [False, True])
+def test_an_object_without_the_look_keeps_its_shader_in_a_baked_material(gl, two_sided):
+    """Apply to the selection only: an object without the look that shares the material
+    renders the user's shader, before the bake and after it (it turned black: the bake's
+    output read a colour attribute it does not have), while the exporter still reads the
+    baked colour straight into the active output."""
+    obj, *_ = _scene("GOURAUD", two_sided)
+    assert bpy.ops.gl_lighting.revert() == {"FINISHED"}
+    other = _link(bpy.data.objects.new("Other", obj.data.copy()))  # same materials
+    obj.location.x -= 1.3
+    other.location.x += 1.3
+    for o in bpy.context.scene.objects:
+        o.select_set(o == obj)
+    assert bpy.ops.gl_lighting.apply(selected_only=True) == {"FINISHED"}
+    scene = bpy.context.scene
+    exact_render.set_up_exact_cycles(scene, 64, 36)
+    live = exact_render.render(scene)
+    report = gl.addon.bake.bake(scene)
+    assert report.objects == [obj.name]
+    assert any("'Other' share a baked material without having the GL look" in w
+               for w in report.warnings), report.warnings
+    baked = exact_render.render(scene)
+    x = live.position[..., 0]
+    lit = live.covered & (x < -0.3)
+    for side in (lit, live.covered & (x > 0.3)):
+        assert side.sum() > 200
+        assert np.abs(live.color[side] - baked.color[side]).max() <= TOLERANCE
+    bpy.data.objects.remove(other)  # the live update takes the user's shader away again
+    td.settle()
+    assert np.abs(exact_render.render(scene).color[lit] - live.color[lit]).max() <= TOLERANCE
+    for material in (s.material for s in obj.material_slots):
+        active = next(n for n in material.node_tree.nodes
+                      if n.bl_idname == "ShaderNodeOutputMaterial" and n.is_active_output)
+        assert active.target == "ALL"
+        assert active.inputs["Surface"].links[0].from_node.bl_idname == "ShaderNodeVertexColor"

@@ -7,9 +7,11 @@ Apply operator's modal methods run here on a plain object, fed TIMER and ESC eve
 
 from __future__ import annotations
 
+import time
 from types import SimpleNamespace
 
 import bpy
+import numpy as np
 import pytest
 import tree_dump as td
 
@@ -17,15 +19,16 @@ pytestmark = pytest.mark.blender
 
 
 class FakeModal:
-    """GL_LIGHTING_OT_apply's modal methods on a plain object, with its job started."""
+    """GL_LIGHTING_OT_apply's modal methods on a plain object, with its job started as
+    ``invoke`` starts it."""
 
     def __init__(self, gl, scene: bpy.types.Scene) -> None:
         cls = bpy.types.GL_LIGHTING_OT_apply
         self._timer, self.what = None, cls.what
-        self._job = gl.addon.look.start_apply(scene)
         self.reports: list[tuple[set, str]] = []
-        for name in ("modal", "cancel", "_stop", "_finish"):
+        for name in ("modal", "cancel", "_begin", "_stop", "_finish"):
             setattr(self, name, getattr(cls, name).__get__(self))
+        self._begin(bpy.context, gl.addon.look.start_apply(scene))
 
     def report(self, kind: set, text: str) -> None:
         self.reports.append((kind, text))
@@ -50,11 +53,15 @@ def _scene(lights: int = 3) -> bpy.types.Scene:
     return scene
 
 
-def _run_modal(operator: FakeModal, esc_after: int | None) -> list[set[str]]:
-    context = SimpleNamespace(window_manager=bpy.context.window_manager,
+def run_modal(operator: FakeModal, esc_after: int | None,
+              window_manager=None) -> list[set[str]]:
+    """Tick the operator until it ends (Esc at tick ``esc_after``), evaluating the
+    depsgraph between ticks as Blender's event loop does (its update handlers run)."""
+    context = SimpleNamespace(window_manager=window_manager or bpy.context.window_manager,
                               scene=bpy.context.scene)
     results, ticks = [], 0
     while not results or results[-1] == {"RUNNING_MODAL"}:
+        td.settle()
         event = "ESC" if ticks == esc_after else "TIMER"
         results.append(operator.modal(context, SimpleNamespace(type=event, value="PRESS")))
         ticks += 1
@@ -74,14 +81,14 @@ def test_esc_leaves_the_file_as_it_was(gl, monkeypatch, reapply):
     job = operator._job
     steps = job.total
     assert steps == 6  # two materials, four objects
-    results = _run_modal(operator, esc_after=steps - 1)  # the last object's step is left
+    results = run_modal(operator, esc_after=steps - 1)  # the last object's step is left
     assert results[-1] == {"CANCELLED"} and job.done == steps - 1
     assert any("cancelled" in text for _, text in operator.reports)
     assert operator._job is None
     td.assert_same(before, _snapshot(), "the file after Esc")
     # The steps had built groups (so the cancel took something away): run to the end.
     operator = FakeModal(gl, scene)
-    assert _run_modal(operator, esc_after=None)[-1] == {"FINISHED"}
+    assert run_modal(operator, esc_after=None)[-1] == {"FINISHED"}
     assert td.diff(before["file"], _snapshot()["file"])
 
 
@@ -129,3 +136,60 @@ def test_ten_thousand_objects_apply_with_progress(gl, capfd):
     assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
     assert bpy.ops.gl_lighting.revert() == {"FINISHED"}
     assert not any(g.name.startswith("GL ") for g in bpy.data.node_groups)
+
+
+class _Bar:
+    """A window manager's progress indicator, recorded."""
+
+    def __init__(self) -> None:
+        self.values: list[float] = []
+
+    def progress_begin(self, low: float, high: float) -> None:
+        self.range = (low, high)
+
+    def progress_update(self, value: float) -> None:
+        self.values.append(value)
+
+    def progress_end(self) -> None:
+        pass
+
+
+def test_the_progress_bar_follows_the_work(gl, monkeypatch):
+    """Apply's steps differ in cost a thousandfold: a material step that builds its model
+    group (16 lights), an object step whose vertex model is new, and forty steps whose
+    groups are built. Before each step the bar stands within 0.25 of the share of the
+    steps' time (this process's CPU time) spent so far; counted evenly it stood at 1/46
+    after the first material, against about a third of the time. Modal, the bar after a
+    tick is where the callback's stood before the next step."""
+    scene = _scene(lights=16)
+    bpy.data.materials["M1"].gl_lighting.emission = (0.2, 0.2, 0.2)  # a model of its own
+    for i in range(40):
+        td.add_mesh_object(f"Plain{i:02d}", bpy.data.materials["M0"], location=(i, 3.0, 0))
+    job = gl.addon.look.start_apply(scene)
+    assert job.total == 46
+    bar = _Bar()
+    report = gl.addon.stepped.progress_reporter(SimpleNamespace(window_manager=bar),
+                                                "GL apply", job)
+    samples = []
+
+    def record(done: int, total: int, name: str) -> None:
+        report(done, total, name)
+        samples.append(time.process_time())
+
+    gl.addon.stepped.run(job, record)
+    spent = np.array(samples) - samples[0]
+    share = spent / spent[-1]
+    print("bar", np.round(bar.values, 3).tolist(), "time", np.round(share, 3).tolist())
+    assert bar.range == (0.0, 1.0) and bar.values[0] == 0.0 and bar.values[-1] == 1.0
+    assert np.abs(np.array(bar.values) - share).max() <= 0.25
+    assert share[1] >= 0.25  # the first material's model is a heavy step
+
+    bpy.ops.wm.read_homefile(use_empty=True)  # the same modal
+    monkeypatch.setattr(gl.addon.stepped, "TICK_SECONDS", 0.0)  # one step per tick
+    scene = _scene(lights=16)
+    bpy.data.materials["M1"].gl_lighting.emission = (0.2, 0.2, 0.2)
+    for i in range(40):
+        td.add_mesh_object(f"Plain{i:02d}", bpy.data.materials["M0"], location=(i, 3.0, 0))
+    modal = _Bar()
+    run_modal(FakeModal(gl, scene), esc_after=None, window_manager=modal)
+    np.testing.assert_allclose(modal.values, bar.values[1:])
