@@ -96,41 +96,64 @@ def contribution_bounds(lights: Sequence[LightFacts], material: MaterialFacts,
     """The largest value each light can add to any channel of the material within the
     box: the bound of its term of the equation (``bounds.light_term_bounds``, once for all
     the lights of the same features)."""
-    found = [0.0] * len(lights)
+    return contribution_bounds_per_material(lights, [(material, box)], scene)[0]
+
+
+def contribution_bounds_per_material(lights: Sequence[LightFacts],
+                                     materials: Sequence[tuple[MaterialFacts, Box]],
+                                     scene: SceneFeatures) -> list[list[float]]:
+    """:func:`contribution_bounds` of several materials, each within its box: one
+    evaluation per kind of light and kind of material, not one per material."""
+    found = [[0.0] * len(lights) for _ in materials]
+    by_features: dict[MaterialFeatures, list[int]] = {}
+    for m, (material, _) in enumerate(materials):
+        by_features.setdefault(material.features, []).append(m)
     groups: dict[LightFeatures, list[int]] = {}
     for i, facts in enumerate(lights):
         groups.setdefault(facts.light.features, []).append(i)
-    for features, members in groups.items():
-        group = bounds.light_term_bounds(features, material.features, scene,
-                                         [lights[i].light.values for i in members],
-                                         material.values, *box)
-        for i, bound in zip(members, group, strict=True):
-            found[i] = bound
+    for material_features, rows in by_features.items():
+        lit = [(materials[m][0].values, *materials[m][1]) for m in rows]
+        for features, members in groups.items():
+            table = bounds.light_term_bounds_per_material(
+                features, material_features, scene, [lights[i].light.values for i in members],
+                lit)
+            for m, row in zip(rows, table, strict=True):
+                for i, bound in zip(members, row, strict=True):
+                    found[m][i] = bound
     return found
 
 
-def culled(reading: scene_reader.SceneReading, material: bpy.types.Material,
-           objects: list[bpy.types.Object], tolerance: float,
-           facts: list[LightFacts] | None = None) -> frozenset[int]:
-    """Indices of the lights to leave out of ``material``'s tree. ``facts``: the sources'
-    ``light_facts``, when the caller culls many materials."""
-    if not objects or _animated(material) or any(_animated(o) for o in objects):
-        return frozenset()
-    box = world_box(objects)
-    if box is None:
-        return frozenset()
+def culled(reading: scene_reader.SceneReading,
+           jobs: Sequence[tuple[bpy.types.Material, list[bpy.types.Object]]],
+           tolerance: float, facts: list[LightFacts] | None = None) -> list[frozenset[int]]:
+    """For each (material, the objects lit per pixel with it), the indices of the lights to
+    leave out of the material's tree. ``facts``: the sources' ``light_facts``, when the
+    caller has them."""
+    if not jobs:
+        return []
     facts = facts if facts is not None else [light_facts(s) for s in reading.sources]
     still = [i for i, fact in enumerate(facts) if not fact.animated]
-    found = zip(contribution_bounds([facts[i] for i in still], material_facts(material),
-                                    reading.features, box), still, strict=True)
-    dropped, budget = [], tolerance
-    for bound, i in sorted(found):
-        if bound == 0.0:
-            dropped.append(i)
-        elif bound < budget:
-            dropped.append(i)
-            budget -= bound
-    return frozenset(dropped)
+    boxed: list[tuple[int, MaterialFacts, Box]] = []
+    for j, (material, objects) in enumerate(jobs):
+        if not objects or _animated(material) or any(_animated(o) for o in objects):
+            continue
+        box = world_box(objects)
+        if box is not None:
+            boxed.append((j, material_facts(material), box))
+    tables = contribution_bounds_per_material([facts[i] for i in still],
+                                              [(m, box) for _, m, box in boxed],
+                                              reading.features)
+    result = [frozenset[int]()] * len(jobs)
+    for (j, _, _), table in zip(boxed, tables, strict=True):
+        dropped, budget = [], tolerance
+        for bound, i in sorted(zip(table, still, strict=True)):
+            if bound == 0.0:
+                dropped.append(i)
+            elif bound < budget:
+                dropped.append(i)
+                budget -= bound
+        result[j] = frozenset(dropped)
+    return result
 
 
 def may_cull_on_move(sources: list[LightSource], tolerance: float) -> bool:

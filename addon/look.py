@@ -276,19 +276,17 @@ def tree_contents(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
     settings = scene.gl_lighting
     users = _users(objects)
     instanced = instanced_objects(scene) if settings.prune else set()
-    result = {}
-    facts = [culling.light_facts(s) for s in reading.sources] if settings.prune else []
+    jobs: list[tuple[bpy.types.Material, list[bpy.types.Object]]] = []
     for material in materials:
-        features = scene_reader.material_features(material, settings.prune)
         per_pixel = [o for o in users.get(material.name_full, [])
                      if shadings[o.name_full] == "PHONG"]
-        dropped: frozenset[int] = frozenset()
         if per_pixel and settings.prune and not any(o.as_pointer() in instanced
                                                     for o in per_pixel):
-            dropped = culling.culled(reading, material, per_pixel,
-                                     settings.tolerance, facts)
-        result[material.name_full] = (features, dropped)
-    return result
+            jobs.append((material, per_pixel))
+    dropped = dict(zip((m.name_full for m, _ in jobs),
+                       culling.culled(reading, jobs, settings.tolerance), strict=True))
+    return {m.name_full: (scene_reader.material_features(m, settings.prune),
+                          dropped.get(m.name_full, frozenset())) for m in materials}
 
 
 def with_users_elsewhere(materials: list[bpy.types.Material],

@@ -172,3 +172,27 @@ def test_lights_bounded_together_get_the_bounds_they_get_alone(lights):
         alone = [bounds.light_term_bounds(lit.features, *args, [lit.values], material,
                                           (-1, -1, -1), (1, 2, 1))[0] for lit in same]
         np.testing.assert_allclose(together, alone, rtol=1e-12)
+
+
+@settings(max_examples=20, deadline=None)
+@given(lights=st.lists(gl_light(), min_size=1, max_size=4),
+       shifts=st.lists(st.tuples(*[st.floats(-6.0, 6.0)] * 3), min_size=2, max_size=5),
+       diffuse=st.floats(0.0, 1.0))
+def test_materials_bounded_together_get_the_bounds_they_get_alone(lights, shifts, diffuse):
+    """One evaluation for several materials, each over its own box (how a pass culls every
+    material), gives each the bounds it gets on its own."""
+    args = (model.MaterialFeatures(specular=True, shininess=True), model.SceneFeatures())
+    materials = [({"ambient": (0.2,) * 3, "diffuse": (diffuse, 0.5, 0.1 * k),
+                   "specular": (0.5,) * 3, "shininess": 4.0 + k},
+                  np.array(shift) - 1.0, np.array(shift) + (1.0, 2.0, 0.5))
+                 for k, shift in enumerate(shifts)]
+    for kind in ("POINT", "SPOT", "SUN"):
+        same = [_model_light(light) for light in lights if light["type"] == kind]
+        if not same:
+            continue
+        values = [lit.values for lit in same]
+        together = bounds.light_term_bounds_per_material(same[0].features, *args, values,
+                                                         materials)
+        alone = [bounds.light_term_bounds(same[0].features, *args, values, *material)
+                 for material in materials]
+        np.testing.assert_allclose(together, alone, rtol=1e-12)

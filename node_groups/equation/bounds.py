@@ -370,11 +370,29 @@ def light_term_bounds(light: model.LightFeatures, material: model.MaterialFeatur
     the largest value :func:`model.light_term` can add to any channel of any point between
     ``low`` and ``high``, for every normal and view direction (0: the term is 0 there, e.g.
     a spot cone that misses them all)."""
+    return light_term_bounds_per_material(light, material, scene, lights,
+                                          [(material_values, low, high)])[0]
+
+
+Lit = tuple[Values, Sequence[float], Sequence[float]]  # a material's values, its box
+
+
+def light_term_bounds_per_material(light: model.LightFeatures,
+                                   material: model.MaterialFeatures,
+                                   scene: model.SceneFeatures, lights: Sequence[Values],
+                                   materials: Sequence[Lit]) -> list[list[float]]:
+    """:func:`light_term_bounds` for several materials of these features, each over its own
+    box, in one evaluation (materials on one axis, lights on the other): a light move
+    bounds every material again."""
     if not lights:
+        return [[] for _ in materials]
+    if not materials:
         return []
-    return list(_light_term_bounds(light, material, scene, _key(lights, model.LIGHT_FIELDS),
-                                   _key([material_values], model.MATERIAL_FIELDS),
-                                   tuple(map(float, low)), tuple(map(float, high))))
+    corners = tuple(tuple(float(c) for c in corner) for _, low, high in materials
+                    for corner in (low, high))
+    return [list(row) for row in _light_term_bounds(
+        light, material, scene, _key(lights, model.LIGHT_FIELDS),
+        _key([values for values, _, _ in materials], model.MATERIAL_FIELDS), corners)]
 
 
 Key = tuple[tuple[str, Kind, tuple[float, ...]], ...]
@@ -387,24 +405,30 @@ def _key(stack: Sequence[Values], kinds: Mapping[str, Kind]) -> Key:
                  for name in sorted(stack[0]))
 
 
-def _unkey(key: Key, prefix: str) -> dict[str, Value]:
+def _unkey(key: Key, prefix: str, rows: tuple[int, int]) -> dict[str, Value]:
+    """The stacked values, their rows along the axis ``rows`` shapes them for (lights:
+    (1, -1), materials: (-1, 1))."""
     env = {}
     for name, kind, flat in key:
         array = _array(flat)
-        env[f"{prefix}_{name}"] = exact(array.reshape(-1, 3) if kind == VECTOR else array,
-                                        kind)
+        env[f"{prefix}_{name}"] = exact(array.reshape(*rows, 3) if kind == VECTOR
+                                        else array.reshape(rows), kind)
     return env
 
 
 # Every rebuild check of the live look culls again with the same lights and materials.
-@functools.lru_cache(maxsize=1 << 14)
+@functools.lru_cache(maxsize=1 << 12)
 def _light_term_bounds(light: model.LightFeatures, material: model.MaterialFeatures,
-                       scene: model.SceneFeatures, lights: Key, material_values: Key,
-                       low: tuple[float, ...], high: tuple[float, ...]) -> tuple[float, ...]:
+                       scene: model.SceneFeatures, lights: Key, materials: Key,
+                       corners: tuple[tuple[float, ...], ...]
+                       ) -> tuple[tuple[float, ...], ...]:
+    """Rows: the materials (``corners``: each one's low and high corner in turn); columns:
+    the lights."""
     term, cosine, order = _light_term(light, material, scene)
-    env: dict[str, Value] = {"position": box(low, high), "normal": unit_vectors(),
-                             "view": unit_vectors()}
-    env |= _unkey(lights, "L0") | _unkey(material_values, "m")
+    box_corners = _array(corners).reshape(-1, 2, 1, 3)
+    env: dict[str, Value] = {"position": box(box_corners[:, 0], box_corners[:, 1]),
+                             "normal": unit_vectors(), "view": unit_vectors()}
+    env |= _unkey(lights, "L0", (1, -1)) | _unkey(materials, "m", (-1, 1))
     # The specular cosine is a cosine of unit vectors (Phong's r = 2(n·l)n − l has |r| = 1),
     # which the length rules cannot see in r's formula.
     (value,) = _evaluate(order, [term], env, {cosine: Interval(_array(0.0), _array(1.0))})
@@ -412,4 +436,4 @@ def _light_term_bounds(light: model.LightFeatures, material: model.MaterialFeatu
     largest = np.maximum(np.maximum(value.box[0].magnitude, value.box[1].magnitude),
                          value.box[2].magnitude)
     count = len(lights[0][2]) // (3 if lights[0][1] == VECTOR else 1) if lights else 1
-    return tuple(np.broadcast_to(largest, (count,)).tolist())
+    return tuple(map(tuple, np.broadcast_to(largest, (len(corners) // 2, count)).tolist()))
