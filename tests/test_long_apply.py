@@ -158,8 +158,8 @@ def test_the_progress_bar_follows_the_work(gl, monkeypatch):
     """Apply's steps differ in cost a thousandfold: a material step that builds its model
     group (16 lights), an object step whose vertex model is new, and forty steps whose
     groups are built. Before each step the bar stands within 0.25 of the share of the
-    steps' time (this process's CPU time) spent so far; counted evenly it stood at 1/46
-    after the first material, against about a third of the time. Modal, the bar after a
+    steps' time (this process's CPU time) spent so far; counted evenly it stands more than
+    0.25 off (at 1/46 after the first material, against about a quarter of the time). Modal, the bar after a
     tick is where the callback's stood before the next step."""
     scene = _scene(lights=16)
     bpy.data.materials["M1"].gl_lighting.emission = (0.2, 0.2, 0.2)  # a model of its own
@@ -182,7 +182,8 @@ def test_the_progress_bar_follows_the_work(gl, monkeypatch):
     print("bar", np.round(bar.values, 3).tolist(), "time", np.round(share, 3).tolist())
     assert bar.range == (0.0, 1.0) and bar.values[0] == 0.0 and bar.values[-1] == 1.0
     assert np.abs(np.array(bar.values) - share).max() <= 0.25
-    assert share[1] >= 0.25  # the first material's model is a heavy step
+    even = np.linspace(0.0, 1.0, len(share))  # the bar counting steps evenly
+    assert np.abs(even - share).max() > 0.25  # which this test would fail
 
     bpy.ops.wm.read_homefile(use_empty=True)  # the same modal
     monkeypatch.setattr(gl.addon.stepped, "TICK_SECONDS", 0.0)  # one step per tick
