@@ -159,8 +159,8 @@ def test_the_progress_bar_follows_the_work(gl, monkeypatch):
     group (16 lights), an object step whose vertex model is new, and forty steps whose
     groups are built. Before each step the bar stands within 0.25 of the share of the
     steps' time (this process's CPU time) spent so far; counted evenly it stands more than
-    0.25 off (at 1/46 after the first material, against about a quarter of the time). Modal, the bar after a
-    tick is where the callback's stood before the next step."""
+    0.25 off (at 1/46 after the first material, against about a quarter of the time).
+    Modal, the bar after a tick is where the callback's stood before the next step."""
     scene = _scene(lights=16)
     bpy.data.materials["M1"].gl_lighting.emission = (0.2, 0.2, 0.2)  # a model of its own
     for i in range(40):
