@@ -368,6 +368,7 @@ def chunk_group(scene: bpy.types.Scene, chunk: list, cache: dict[str, bpy.types.
     group_in, group_out = group_io(tree, 250.0 * len(chunk))
     color = group_in.outputs[SUM]
     sums = {t: group_in.outputs[_pass_sum_socket(t)] for t in passed}
+    driven: list[tuple[LightSource, bpy.types.Node, list[str]]] = []
     for i, (source, group, names) in enumerate(chunk):
         fields = [n[len("light "):] for n in names if n.startswith("light ")]
         light_sockets = {} if source in direct else bind_sources(
@@ -376,8 +377,8 @@ def chunk_group(scene: bpy.types.Scene, chunk: list, cache: dict[str, bpy.types.
         term.node_tree = group
         term.label = f"{source.name} (term)"
         term.location = (250.0 * i, -300.0)
-        for field in fields if source in direct else ():
-            drive_light_field(source, field, socket_targets(term.inputs[f"light {field}"]))
+        if source in direct:
+            driven.append((source, term, fields))
         for socket_name in names:
             if socket_name.startswith("light "):
                 if source in direct:
@@ -398,6 +399,11 @@ def chunk_group(scene: bpy.types.Scene, chunk: list, cache: dict[str, bpy.types.
     connect(tree, color, group_out.inputs[COLOR])
     for t in passed:
         connect(tree, sums[t], group_out.inputs[TERM_OUTPUTS[t]])
+    # Drivers last: once a tree has one, Blender takes every edit of it for a change of its
+    # output and scans the file for the tree's users.
+    for source, term, fields in driven:
+        for field in fields:
+            drive_light_field(source, field, socket_targets(term.inputs[f"light {field}"]))
     mark_built(tree, identity)
     return tree
 
