@@ -125,13 +125,12 @@ def contribution_bounds_per_material(lights: Sequence[LightFacts],
 
 def culled(reading: scene_reader.SceneReading,
            jobs: Sequence[tuple[bpy.types.Material, list[bpy.types.Object]]],
-           tolerance: float, facts: list[LightFacts] | None = None) -> list[frozenset[int]]:
+           tolerance: float) -> list[frozenset[int]]:
     """For each (material, the objects lit per pixel with it), the indices of the lights to
-    leave out of the material's tree. ``facts``: the sources' ``light_facts``, when the
-    caller has them."""
+    leave out of the material's tree."""
     if not jobs:
         return []
-    facts = facts if facts is not None else [light_facts(s) for s in reading.sources]
+    facts = [light_facts(s) for s in reading.sources]
     still = [i for i, fact in enumerate(facts) if not fact.animated]
     boxed: list[tuple[int, MaterialFacts, Box]] = []
     for j, (material, objects) in enumerate(jobs):
