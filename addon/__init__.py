@@ -1,30 +1,29 @@
-"""Blender-facing side of GL Lighting: properties, operators, panels, live sync.
+"""Blender-facing side of GL Lighting, one package per feature:
 
-Each submodule exposes ``register()``/``unregister()``; they run in the order below and
-are undone in reverse, so nothing is left behind when the extension is disabled.
+    look/      Apply, live update, Revert; the property groups (the scripting API)
+    shading/   Flat / Gouraud / Phong: the per-vertex modifier, normals tools
+    passes/    the term passes (AOVs)
+    bake/      bake to colour attributes and images
+    inspect/   the point inspector
+    compare/   renders against Cycles
+    ui/        the panels and menus the features share
+    core/      what every feature reads and records (no feature's own logic)
+
+Arrows run one way: ``ui`` → the features → ``core`` → ``node_groups``
+(``tests/extension/test_layers.py``). Each package registers its own classes; they run in the order
+below and are undone in reverse, so nothing is left behind when the extension is disabled.
 """
 
-from . import (
-    bake_operator,
-    compare,
-    inspector_ui,
-    menus,
-    normals,
-    operators,
-    panels,
-    properties,
-    sync,
-)
+from . import bake, compare, inspect, look, shading, ui
 
-_MODULES = (properties, operators, bake_operator, normals, compare, inspector_ui, sync, panels,
-            menus)
+_PACKAGES = (look, bake, shading, compare, inspect, ui)
 
 
 def register() -> None:
-    for module in _MODULES:
-        module.register()
+    for package in _PACKAGES:
+        package.register()
 
 
 def unregister() -> None:
-    for module in reversed(_MODULES):
-        module.unregister()
+    for package in reversed(_PACKAGES):
+        package.unregister()

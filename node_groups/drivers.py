@@ -2,7 +2,7 @@
 
 Every driver here is a *simple expression* (Blender evaluates it natively, with auto-run
 scripts off and with the add-on absent) reading native RNA (transforms, light colour and
-energy) or plain custom properties (the GL values: see ``addon/storage.py``), never a
+energy) or plain custom properties (the GL values: see ``addon/core/storage.py``), never a
 property registered by the add-on.
 """
 

@@ -66,7 +66,7 @@ GEOMETRY = "Geometry"
 
 def slot_attribute(name: str, slot: int) -> str:
     """The colour attribute of instance slot ``slot`` (0: the object where it is itself;
-    ``addon/instancers.py``)."""
+    ``addon/shading/instancers.py``)."""
     return name if slot == 0 else f"{name}_{slot}"
 
 

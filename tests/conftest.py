@@ -35,7 +35,10 @@ import pytest
 
 TESTS_DIR = Path(__file__).resolve().parent
 REPO_ROOT = TESTS_DIR.parent
-for _path in (TESTS_DIR, REPO_ROOT):  # ``blender_utils``; ``tools`` (and ``sample_scenes``)
+SUPPORT_DIR = TESTS_DIR / "support"
+# the shared helpers (``blender_utils``, ``gl_reference``, ...), whichever test folder imports
+# them; ``tools`` and ``sample_scenes`` from the repository root
+for _path in (SUPPORT_DIR, REPO_ROOT):
     if str(_path) not in sys.path:
         sys.path.insert(0, str(_path))
 

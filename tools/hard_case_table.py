@@ -1,5 +1,5 @@
 """Print the hard-case tables (Markdown): the max error of every backend on every hard case
-of ``tests/hard_cases``, in absolute terms and in float32 ULPs of GL's value, and how the
+of ``tests/support/hard_cases``, in absolute terms and in float32 ULPs of GL's value, and how the
 error grows with the distance from the origin.
 
 Run from the repository root with a Python that has ``bpy`` (numpy alone: ``--numpy-only``)::
@@ -23,7 +23,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-for _path in (ROOT / "tests", ROOT):
+for _path in (ROOT / "tests" / "support", ROOT):
     if str(_path) not in sys.path:
         sys.path.insert(0, str(_path))
 
@@ -107,7 +107,7 @@ def tables(version: str, rows: dict[str, dict[str, hc.Measured]], far: list, sea
     groups = {c.name: c.group for c in hc.point_cases()} | {"back_faces_one_sided": "facing"}
     lines = [f"Hard cases, {version}: max |got − GL| and max float32 ULPs of GL's value "
              f"(below 2⁻⁸ in ULPs of 2⁻⁸) over every point / corner / pixel; ✗: outside the "
-             "bound of tests/hard_cases/ or non-finite; —: not run on that backend.", "",
+             "bound of tests/support/hard_cases/ or non-finite; —: not run on that backend.", "",
              "| case | group | numpy abs | ULP | Geometry Nodes abs | ULP | Cycles abs | ULP |",
              "|---|---|---|---|---|---|---|---|"]
     for name, by_backend in rows.items():

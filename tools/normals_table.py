@@ -3,8 +3,8 @@
 For a UV sphere and a ring torus (``sample_scenes/analytic_surfaces.py``) at several
 resolutions, the angular error (max and mean over the vertices, degrees) against the analytic
 normals of the plain mean (MEAN), area-weighted (AREA) and angle-weighted (ANGLE) averages of
-``addon/normals_math.py``, and of Blender's own smooth vertex normals (``Mesh.vertex_normals``
-of the same mesh with every face smooth).
+``addon/shading/normals_math.py``, and of Blender's own smooth vertex normals
+(``Mesh.vertex_normals`` of the same mesh with every face smooth).
 
 Run from the repository root with a Python that has ``bpy``::
 
@@ -38,7 +38,7 @@ def _load(name: str, relative: str) -> ModuleType:
     return module
 
 
-nm = _load("gl_lighting_normals_math", "addon/normals_math.py")
+nm = _load("gl_lighting_normals_math", "addon/shading/normals_math.py")
 surfaces = _load("gl_lighting_analytic_surfaces", "sample_scenes/analytic_surfaces.py")
 
 

@@ -9,8 +9,8 @@ from dataclasses import dataclass, field
 import bpy
 
 from ...node_groups.equation import physical
-from .. import material_tree
-from ..reporting import Outcome
+from ..core import ownership
+from ..core.reporting import Outcome
 from . import pbr
 
 PRINCIPLED = "ShaderNodeBsdfPrincipled"
@@ -29,8 +29,8 @@ def _active_output(material: bpy.types.Material) -> bpy.types.Node | None:
     applied, which made its own output active)."""
     tree = material.node_tree
     outputs = [n for n in tree.nodes if n.bl_idname == "ShaderNodeOutputMaterial"
-               and not material_tree.is_owned(material, n) and pbr.NODE_TAG not in n]
-    record = material.get(material_tree.BACKUP)
+               and not ownership.is_owned(material, n) and pbr.NODE_TAG not in n]
+    record = material.get(ownership.BACKUP)
     if record is not None:
         names = list(record["active_outputs"])
         return next((n for n in outputs if n.name in names), None)

@@ -15,8 +15,8 @@ from pathlib import Path
 import bpy
 
 from ...node_groups.equation.parameters import SHADING_MODES
-from .. import checks
-from ..reporting import send_notes
+from ..core import checks
+from ..core.reporting import send_notes
 from . import from_principled, interrupt, pbr, plan, state
 from .plan import CompareError, Options
 from .session import Session

@@ -19,7 +19,7 @@ from mathutils import Vector
 from ...node_groups.equation import physical
 from ...node_groups.equation.parameters import LIGHT_PARAMETERS, MATERIAL_PARAMETERS, by_name
 from ...node_groups.instance_transform import chain_matrix
-from .. import material_tree, scene_reader, storage
+from ..core import ownership, scene_reader, storage
 from .restore import Restorer
 
 _LIGHT = by_name(LIGHT_PARAMETERS)
@@ -45,8 +45,8 @@ def scene_materials(scene: bpy.types.Scene) -> list[bpy.types.Material]:
             if material is None or material.name_full in found:
                 continue
             try:
-                material_tree.check_editable(material)
-            except material_tree.MaterialSkipped:
+                ownership.check_editable(material)
+            except ownership.MaterialSkipped:
                 continue
             found[material.name_full] = material
     return [found[name] for name in sorted(found)]
@@ -144,7 +144,7 @@ def _derived_material(material: bpy.types.Material, restorer: Restorer) -> dict:
 
 def _own_material(material: bpy.types.Material, restorer: Restorer,
                   notes: PbrMapping) -> dict:
-    record = material.get(material_tree.BACKUP)
+    record = material.get(ownership.BACKUP)
     if record is None:  # the GL look is not in this material: it renders as it is
         return {"material": material.name, "shader": "own"}
     tree = material.node_tree
@@ -157,7 +157,7 @@ def _own_material(material: bpy.types.Material, restorer: Restorer,
         notes.warnings.append(f"material '{material.name}' had no active output of its own "
                               "before the GL look: it renders black in the physically "
                               "based images")
-        owned = material_tree.owned_nodes(material).get(material_tree.ROLE_OUTPUT)
+        owned = ownership.owned_nodes(material).get(ownership.ROLE_OUTPUT)
         if owned is not None:  # keep the GL look out of the physically based render
             silent = restorer.new_node(tree, "ShaderNodeOutputMaterial")
             silent[NODE_TAG] = True

@@ -16,7 +16,8 @@ from pathlib import Path
 import bpy
 import numpy as np
 
-from .. import look, sync
+from .. import look
+from ..look import sync
 from . import images, metrics, pbr, pixels, plan, render, report
 from .plan import CompareError, Item, Options
 from .records import RenderResult, Skipped, Snapshot

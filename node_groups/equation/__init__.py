@@ -4,7 +4,7 @@ spec writes them (``terms``), the whole equation of one material pruned to what 
 (``numpy_backend``, ``numpy_shading``) and the conversions between GL values and Blender's
 physical units (``physical``).
 
-Nothing here imports ``bpy`` or anything outside this package (``tests/test_equation_pure.py``
-imports every module in a Python without Blender); the node builders one level up turn the
-same expressions into shader and Geometry Nodes groups.
+Nothing here imports ``bpy`` or anything outside this package
+(``tests/equation/test_equation_pure.py`` imports every module in a Python without Blender);
+the node builders one level up turn the same expressions into shader and Geometry Nodes groups.
 """

@@ -1,0 +1,41 @@
+"""The GL look of a scene: Apply, live update and Revert (``lifecycle``), the look inside the
+user's material tree (``material_tree``), the scripting API's property groups
+(``properties``), the operators, live rebuilds (``sync``), light culling (``culling``) and
+the take-up of looks applied with 0.1.0 (``legacy_looks``).
+
+The names below are what the other features (bake, inspector, comparison) and scripts use.
+"""
+
+from __future__ import annotations
+
+from . import operators, properties, sync
+from .lifecycle import (
+    Build,
+    LookError,
+    LookOutcome,
+    applied_materials,
+    applied_objects,
+    apply,
+    instanced_objects,
+    object_shadings,
+    revert,
+    start_apply,
+    tree_contents,
+    update,
+)
+
+__all__ = ["Build", "LookError", "LookOutcome", "applied_materials", "applied_objects", "apply",
+           "instanced_objects", "object_shadings", "revert", "start_apply", "tree_contents",
+           "update"]
+
+
+def register() -> None:
+    properties.register()
+    operators.register()
+    sync.register()
+
+
+def unregister() -> None:
+    sync.unregister()
+    operators.unregister()
+    properties.unregister()
