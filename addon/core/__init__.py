@@ -5,5 +5,14 @@ add-on leaves in the user's data are named once (``ownership``, ``baked_data``).
 steps (``stepped``), what an operation tells (``reporting``) and the operators' preconditions
 (``checks``) are shared by every feature.
 
+The scripting API's property groups (``properties``: ``Scene.gl_lighting`` and its kin)
+are registered here, first, since every feature reads them.
+
 Imports only ``node_groups`` and itself: the features build on it, never the other way.
 """
+
+from __future__ import annotations
+
+from . import properties
+
+register, unregister = properties.register, properties.unregister

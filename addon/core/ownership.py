@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import bpy
 
-from ...node_groups.shader_model import TERM_PASSES
+from ...node_groups.shader_model import TERM_PASSES, evaluated_node_count
 
 TAG = "gl_lighting"  # custom property on the nodes this add-on owns: their role
 TOKEN = "gl_lighting_owner"  # on the same nodes: the random token of the material's record
@@ -98,3 +98,15 @@ def new_owned(material: bpy.types.Material, role: str, bl_idname: str,
     node.name = node.label = name or NODE_NAMES[role]
     node.use_custom_color, node.color = True, NODE_COLOR
     return node
+
+
+def node_count(material: bpy.types.Material) -> int:
+    """Nodes the GL look evaluates in this material (0 when it is not applied)."""
+    tree = material.node_tree
+    if tree is None or not is_applied(material):
+        return 0
+    nodes = owned_nodes(material)
+    output = nodes.get(ROLE_OUTPUT)
+    if output is None:
+        return 0
+    return evaluated_node_count(tree, output, *(nodes[r] for r in AOV_ROLES if r in nodes))

@@ -1,14 +1,13 @@
 """The GL look of a scene: Apply, live update and Revert (``lifecycle``), the look inside the
-user's material tree (``material_tree``), the scripting API's property groups
-(``properties``), the operators, live rebuilds (``sync``), light culling (``culling``) and
-the take-up of looks applied with 0.1.0 (``legacy_looks``).
+user's material tree (``material_tree``), the operators, live rebuilds (``sync``), light
+culling (``culling``) and the take-up of looks applied with 0.1.0 (``legacy_looks``).
 
 The names below are what the other features (bake, inspector, comparison) and scripts use.
 """
 
 from __future__ import annotations
 
-from . import operators, properties, sync
+from . import operators, sync
 from .lifecycle import (
     Build,
     LookError,
@@ -30,7 +29,6 @@ __all__ = ["Build", "LookError", "LookOutcome", "applied_materials", "applied_ob
 
 
 def register() -> None:
-    properties.register()
     operators.register()
     sync.register()
 
@@ -38,4 +36,3 @@ def register() -> None:
 def unregister() -> None:
     sync.unregister()
     operators.unregister()
-    properties.unregister()

@@ -25,7 +25,7 @@ from ...node_groups.equation.parameters import MATERIAL_PARAMETERS
 from ...node_groups.geometry_model import LIT_PER_VERTEX
 from ...node_groups.material_sockets import PARAMETERS, drive_material_sockets
 from ...node_groups.node_builder import mix_colors
-from ...node_groups.shader_model import COLOR, evaluated_node_count
+from ...node_groups.shader_model import COLOR
 from ..core import storage
 from ..core.ownership import (
     AOV_GATE_ROLES,
@@ -310,15 +310,3 @@ def revert(material: bpy.types.Material) -> None:
             material.pop(parameter.key, None)
     material.pop(OWNER, None)
     del material[BACKUP]
-
-
-def node_count(material: bpy.types.Material) -> int:
-    """Nodes the GL look evaluates in this material (0 when it is not applied)."""
-    tree = material.node_tree
-    if tree is None or not is_applied(material):
-        return 0
-    nodes = owned_nodes(material)
-    output = nodes.get(ROLE_OUTPUT)
-    if output is None:
-        return 0
-    return evaluated_node_count(tree, output, *(nodes[r] for r in AOV_ROLES if r in nodes))

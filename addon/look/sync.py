@@ -16,7 +16,7 @@ import sys
 import bpy
 from bpy.app.handlers import persistent
 
-from ..core import scene_reader, stepped
+from ..core import property_callbacks, scene_reader, stepped
 from . import culling, lifecycle
 
 _signatures: dict[int, object] = {}
@@ -134,11 +134,14 @@ def _on_load(*_args) -> None:
 
 
 def register() -> None:
+    property_callbacks.CHANGE_LISTENERS.append(values_changed)
     bpy.app.handlers.depsgraph_update_post.append(_on_depsgraph_update)
     bpy.app.handlers.load_post.append(_on_load)
 
 
 def unregister() -> None:
+    if values_changed in property_callbacks.CHANGE_LISTENERS:
+        property_callbacks.CHANGE_LISTENERS.remove(values_changed)
     for handlers, handler in ((bpy.app.handlers.depsgraph_update_post, _on_depsgraph_update),
                               (bpy.app.handlers.load_post, _on_load)):
         if handler in handlers:

@@ -174,8 +174,9 @@ def test_uninstall_then_reinstall(zip_path):
 
 @pytest.mark.xfail(
     bpy.app.version < (5, 0, 0),
-    reason="bpy 4.2 segfaults while the interpreter exits after an add-on whose property "
-    "groups have Python get/set/update callbacks was uninstalled (5.0 exits cleanly)",
+    reason="bpy 4.2 keeps the callbacks of unregistered classes until exit; after an uninstall "
+    "the add-on's modules are gone from sys.modules, so their globals (bpy among them) are "
+    "never cleared and bpy 4.2 segfaults while the interpreter exits (5.0 exits cleanly)",
     raises=AssertionError,  # a set-up error still errors
     strict=False,
 )
@@ -183,3 +184,29 @@ def test_clean_exit_after_uninstall(zip_path):
     proc = _round_trip(zip_path, "normal-exit")
     assert "ROUND TRIP OK" in proc.stdout, proc.stdout
     assert proc.returncode == 0, f"exit code {proc.returncode} after the round trip"
+
+
+_ENABLED_EXIT = textwrap.dedent(
+    """
+    import os, sys, tempfile
+    os.environ["BLENDER_USER_RESOURCES"] = tempfile.mkdtemp(prefix="gl-exit-")
+    sys.path.insert(0, sys.argv[2])
+    import bpy
+    import blender_utils as bu
+
+    bu.install(sys.argv[1])
+    assert bu.is_enabled()
+    bpy.context.scene.gl_lighting.local_viewer = True  # the callbacks have run
+    print("ENABLED", flush=True)
+    """
+)
+
+
+def test_a_script_with_the_addon_enabled_exits_cleanly(zip_path):
+    """The pipeline's case: a headless script enables the add-on, works and ends; the process
+    must exit with 0 (bpy 4.2.23 gave -11 when a callback module held ``bpy``)."""
+    proc = subprocess.run([sys.executable, "-c", _ENABLED_EXIT, str(zip_path), str(SUPPORT_DIR)],
+                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                          timeout=600, check=False)
+    assert "ENABLED" in proc.stdout, proc.stdout
+    assert proc.returncode == 0, f"exit code {proc.returncode}: {proc.stdout[-2000:]}"
