@@ -9,6 +9,7 @@
 #   ./dev.sh bench-vertex [args]  numpy and Geometry Nodes per-vertex shading speed  (bpy 5.0.1)
 #   ./dev.sh bench [args]         tools/benchmark.py: nodes, render targets, memory (bpy 5.0.1)
 #   ./dev.sh bench-bake [args]    tools/benchmark_bake.py: corner and texture bake speed (bpy 5.0.1)
+#                                 (each bench writes its sections of docs/numbers.md; --no-numbers)
 #
 # Each bpy version gets its own virtual environment, .venv/bpy-<version>, created with
 # ${GL_PYTHON:-python3.11} and filled from tools/requirements-<version>.txt. It is reused as long
@@ -26,7 +27,7 @@ say() { printf '%s\n' "dev.sh: $*" >&2; }
 die() { say "ERROR: $*"; exit 1; }
 
 usage() {
-    sed -n '2,15p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    sed -n '2,16p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
 }
 
 # ensure_venv VERSION [EXTRA_REQUIREMENTS_FILE...]
@@ -189,19 +190,16 @@ cmd_build() {
     exec "$(venv_python "$DEFAULT_BPY")" tools/build_extension.py "$@"
 }
 
-cmd_bench_vertex() {
+# run_bench COMMAND SCRIPT [ARGS...]: a benchmark under bpy 5.0.1. It writes its sections of
+# docs/numbers.md with the command as given here (tools/numbers_doc.py reads GL_DEV_COMMAND).
+run_bench() {
+    local name="$1" script="$2"
+    shift 2
     ensure_venv "$DEFAULT_BPY"
-    exec "$(venv_python "$DEFAULT_BPY")" tools/benchmark_vertex.py "$@"
-}
-
-cmd_bench() {
-    ensure_venv "$DEFAULT_BPY"
-    exec "$(venv_python "$DEFAULT_BPY")" tools/benchmark.py "$@"
-}
-
-cmd_bench_bake() {
-    ensure_venv "$DEFAULT_BPY"
-    exec "$(venv_python "$DEFAULT_BPY")" tools/benchmark_bake.py "$@"
+    local shown="./dev.sh $name"
+    [[ $# -gt 0 ]] && shown+="$(printf ' %q' "$@")"
+    GL_DEV_COMMAND="$shown" GL_DEV_SCRIPT="$script" \
+        exec "$(venv_python "$DEFAULT_BPY")" "$script" "$@"
 }
 
 cmd_venv() {
@@ -219,9 +217,9 @@ main() {
         lint) cmd_lint "$@" ;;
         build) cmd_build "$@" ;;
         venv) cmd_venv "$@" ;;
-        bench-vertex) cmd_bench_vertex "$@" ;;
-        bench) cmd_bench "$@" ;;
-        bench-bake) cmd_bench_bake "$@" ;;
+        bench-vertex) run_bench bench-vertex tools/benchmark_vertex.py "$@" ;;
+        bench) run_bench bench tools/benchmark.py "$@" ;;
+        bench-bake) run_bench bench-bake tools/benchmark_bake.py "$@" ;;
         -h | --help | help) usage ;;
         "") usage; exit 2 ;;
         *) say "unknown command: $cmd"; usage >&2; exit 2 ;;

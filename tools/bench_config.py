@@ -13,6 +13,12 @@ EEVEE_COUNTS = (1, 8, 32, 64, 128)  # EEVEE compiles each light count once: fewe
 TOLERANCES = (0.0, 1 / 4096, 1 / 1024, 1 / 256)
 SECTIONS = ("nodes", "render", "lights", "eevee", "prune", "vertex", "apply", "tolerance",
             "scaling")
+# Each section's heading in docs/numbers.md (its anchor: the docs link to it).
+SECTION_TITLES = {"nodes": "Nodes per material", "render": "Render time",
+                  "lights": "Lights in Cycles", "eevee": "Lights in EEVEE",
+                  "prune": "Pruned against full trees", "vertex": "Per-vertex shading",
+                  "apply": "Apply and live updates", "tolerance": "Tolerance",
+                  "scaling": "Scaling"}
 # The performance targets, for 8 lights: GL ≤ 1.25 × floor, GL ≤ Workbench, PBR ≥ 25 × GL.
 FLOOR_LIMIT, PBR_LIMIT = 1.25, 25.0
 FAIR_FLOOR_LIMIT = 2.0  # against the fair floor (the long-term goal is 1.25)

@@ -1,18 +1,15 @@
-"""What every benchmark job shares: timing statistics, memory, the machine, the job registry,
+"""What every benchmark job shares: timing statistics, memory, the job registry,
 Cycles' phases from its status messages, render and node-count helpers."""
 
 from __future__ import annotations
 
-import os
-import platform
 import resource
 import statistics
-import subprocess
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from bench_config import ROOT, Json
+from bench_config import Json
 
 # --- small helpers shared by parent and jobs -------------------------------------------
 
@@ -37,32 +34,6 @@ def linear_fit(xs: Sequence[float], ys: Sequence[float]) -> Json:
     ss_res = sum((y - a - b * x) ** 2 for x, y in zip(xs, ys, strict=True))
     return {"intercept_s": a, "slope_s_per_light": b,
             "r2": 1.0 - ss_res / ss_tot if ss_tot else 1.0}
-
-
-def machine() -> Json:
-    model = "unknown"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    commit = _git("rev-parse", "--short", "HEAD")
-    dirty = bool(_git("status", "--porcelain", "--untracked-files=no"))
-    return {"cpu": model, "cores": os.cpu_count(), "usable_cores": len(os.sched_getaffinity(0)),
-            "system": f"{platform.system()} {platform.release()} {platform.machine()}",
-            "python": platform.python_version(), "load_average_start": os.getloadavg(),
-            "git": f"{commit}{' (uncommitted changes)' if dirty else ''}",
-            "date": time.strftime("%Y-%m-%d %H:%M:%S %Z")}
-
-
-def _git(*args: str) -> str:
-    try:
-        return subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True,
-                              timeout=10).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return ""
 
 
 # ======================================================================================

@@ -202,6 +202,9 @@ def print_lights(results: Json) -> None:
             print(f"linear fit: {_ms(fit['intercept_s'])} + {fit['slope_s_per_light'] * 1000:.1f}"
                   f" ms per light (R² {fit['r2']:.3f}; each light adds "
                   f"{fit['slope_s_per_light'] / ys[0]:.1%} of the 1-light time)")
+
+
+def print_eevee(results: Json) -> None:
     eevee = results.get("eevee")
     if eevee is not None and not _failed("3b. EEVEE against the number of lights", eevee):
         data = eevee["result"]
@@ -342,7 +345,7 @@ def print_tolerance(results: Json) -> None:
           "rebuild that setting the tolerance triggers)")
 
 
-def print_header(header: Json, config: Config) -> None:
+def print_header(header: Json) -> None:
     m = header["machine"]
     print(f"# GL Lighting benchmark — {m['date']} — git {m['git'] or '?'}")
     def load(values) -> str:
@@ -352,10 +355,12 @@ def print_header(header: Json, config: Config) -> None:
           f"{m['system']}; load average at start {load(m['load_average_start'])}, at end "
           f"{load(header.get('load_average_end', ()))}")
     print(f"# bpy {header.get('bpy', '?')}, Python {m['python']}; tolerance setting "
-          f"{'available' if header.get('tolerance_available') else 'not available'}")
+          f"{'available' if header.get('tolerance_available') else 'not available'}; "
+          f"Blender logs: {header.get('logs')}")
+
+
+def print_method(config: Config) -> None:
     print(f"# {config.repeats} timed runs per measurement after one untimed warm-up (first); "
           f"median [min–max] of wall time{'; --quick' if config.quick else ''}. Each section "
-          "ran in its own Blender process (logs: "
-          f"{header.get('logs')}); a load average well above 0 means the numbers are noisy.")
-
-
+          "ran in its own Blender process; a load average well above 0 means the numbers are "
+          "noisy.")

@@ -1,7 +1,8 @@
 """GL Lighting benchmark: node counts, render time against the floor (constant emission),
 Workbench and a physically based render, growth with the number of lights (Cycles, EEVEE),
 pruned against full trees, per-vertex shading, apply/update times, memory, and speed
-against error with ``scene.gl_lighting.tolerance``. Prints tables and writes them as JSON.
+against error with ``scene.gl_lighting.tolerance``. Prints tables and writes them as JSON,
+and each section that ran as its own section of docs/numbers.md (``--no-numbers``: not).
 
     ./dev.sh bench [--quick] [--no-eevee] [--only SECTION ...] [--out out/benchmark.json]
 
@@ -37,17 +38,21 @@ import sys
 import tempfile
 import time
 import traceback
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import bench_scaling  # a sibling module: this file runs as a script from tools/
 import bench_sections  # noqa: F401  (registers every section's job)
-from bench_config import ROOT, SECTIONS, TOLERANCES, Config, Json
-from bench_measure import JOBS, bpy_module, machine, rss_mb
+import numbers_doc
+from bench_config import ROOT, SECTION_TITLES, SECTIONS, TOLERANCES, Config, Json
+from bench_measure import JOBS, bpy_module, rss_mb
 from bench_print import (
     print_apply,
+    print_eevee,
     print_header,
     print_lights,
+    print_method,
     print_nodes,
     print_prune,
     print_render,
@@ -129,37 +134,85 @@ class Runner:
         return result
 
 
-def plan(config: Config, only: set[str], run: Runner) -> Json:
+@dataclass
+class Measured:
+    keys: tuple[str, ...]  # the section's entries in the results
+    window: numbers_doc.Window
+
+    def failed(self, results: Json) -> bool:
+        """A job of the section failed: its old numbers stay in numbers.md."""
+        for key in self.keys:
+            result = results[key]
+            jobs = [result] if "process_s" in result else list(result.values())
+            if any("error" in job for job in jobs):
+                return True
+        return False
+
+
+def plan(config: Config, only: set[str], run: Runner) -> tuple[Json, dict[str, Measured]]:
+    """Run the chosen sections; their results, and for each section the results' keys and
+    the window it ran in (for its section of numbers.md)."""
     r = config.repeats
     results: Json = {}
-    if "nodes" in only:
-        results["nodes"] = run("nodes")
-    if "render" in only:
-        results["render"] = {v: run("render", label=f"render:{v}", variant=v, repeats=r,
-                                    pbr_samples=config.pbr_samples)
-                             for v in ("gl", "emission", "workbench", "pbr")}
-    if "lights" in only:
-        results["lights"] = {str(n): run("lights_cycles", label=f"lights:cycles-{n}",
-                                         count=n, repeats=r) for n in config.light_counts}
-    if "eevee" in only and config.eevee:
-        results["eevee"] = run("eevee", cold_gl_shaders=True, counts=list(config.eevee_counts),
-                               repeats=r)
-    if "prune" in only:
-        results["prune"] = run("prune", repeats=r)
-        if config.eevee:
-            results["prune_eevee"] = run("prune_eevee", cold_gl_shaders=True, repeats=r)
-    if "vertex" in only:
-        results["vertex"] = run("vertex", vertices=config.vertices, lights=8, repeats=r)
-    if "apply" in only:
-        results["apply"] = run("apply", objects=config.apply_objects,
-                               materials=config.apply_materials, lights=8, repeats=r)
-    if "tolerance" in only:
-        results["tolerance"] = run("tolerance", repeats=r, tolerances=list(TOLERANCES))
-    if "scaling" in only:
-        results["scaling"] = {f"{o}/{m}/{n}": run("scaling", label=f"scaling:{o}-{m}-{n}",
-                                                  objects=o, materials=m, lights=n)
-                              for o, m, n in bench_scaling.POINTS}
-    return results
+    measured: dict[str, Measured] = {}
+
+    def measure(section: str, **calls: Callable[[], Json]) -> None:
+        if section not in only:
+            return
+        window = numbers_doc.Window()
+        for key, call in calls.items():
+            results[key] = call()
+        measured[section] = Measured(tuple(calls), window.close())
+
+    measure("nodes", nodes=lambda: run("nodes"))
+    measure("render", render=lambda: {
+        v: run("render", label=f"render:{v}", variant=v, repeats=r,
+               pbr_samples=config.pbr_samples)
+        for v in ("gl", "emission", "workbench", "pbr")})
+    measure("lights", lights=lambda: {
+        str(n): run("lights_cycles", label=f"lights:cycles-{n}", count=n, repeats=r)
+        for n in config.light_counts})
+    if config.eevee:
+        measure("eevee", eevee=lambda: run("eevee", cold_gl_shaders=True,
+                                           counts=list(config.eevee_counts), repeats=r))
+    eevee_prune: dict[str, Callable[[], Json]] = {"prune_eevee": lambda: run(
+        "prune_eevee", cold_gl_shaders=True, repeats=r)} if config.eevee else {}
+    measure("prune", prune=lambda: run("prune", repeats=r), **eevee_prune)
+    measure("vertex", vertex=lambda: run("vertex", vertices=config.vertices, lights=8,
+                                         repeats=r))
+    measure("apply", apply=lambda: run("apply", objects=config.apply_objects,
+                                       materials=config.apply_materials, lights=8, repeats=r))
+    measure("tolerance", tolerance=lambda: run("tolerance", repeats=r,
+                                               tolerances=list(TOLERANCES)))
+    measure("scaling", scaling=lambda: {
+        f"{o}/{m}/{n}": run("scaling", label=f"scaling:{o}-{m}-{n}", objects=o, materials=m,
+                            lights=n)
+        for o, m, n in bench_scaling.POINTS})
+    return results, measured
+
+
+PRINTERS: dict[str, Callable[[Json], None]] = {
+    "nodes": lambda results: print_nodes(results["nodes"]), "render": print_render,
+    "lights": print_lights, "eevee": print_eevee, "prune": print_prune,
+    "vertex": print_vertex, "apply": print_apply, "tolerance": print_tolerance,
+    "scaling": bench_scaling.print_scaling}
+
+
+def report(results: Json, measured: dict[str, Measured], config: Config, bpy: str,
+           numbers: Path | None) -> None:
+    """Print each section's tables, and write each that ran to the end as its section of
+    numbers.md."""
+    for section, done in measured.items():
+        with numbers_doc.captured() as printed:
+            print_method(config)
+            PRINTERS[section](results)
+        if done.failed(results):
+            print(f"numbers: '{section}' failed: its section of numbers.md is left as it was",
+                  file=sys.stderr)
+            continue
+        numbers_doc.write(numbers, numbers_doc.Section(
+            f"bench-{section}", SECTION_TITLES[section], done.window, bpy=bpy,
+            body=printed.getvalue()))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -178,6 +231,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", nargs="+", choices=SECTIONS, default=list(SECTIONS),
                         metavar="SECTION", help=f"run only these sections: {', '.join(SECTIONS)}")
     parser.add_argument("--out", type=Path, default=Path("out/benchmark.json"))
+    numbers_doc.add_arguments(parser)
     parser.add_argument("--job", help=argparse.SUPPRESS)
     parser.add_argument("--job-args", default="{}", help=argparse.SUPPRESS)
     parser.add_argument("--job-out", type=Path, help=argparse.SUPPRESS)
@@ -193,7 +247,7 @@ def main(argv: list[str] | None = None) -> int:
     logs = out.with_suffix(".logs")
     logs.mkdir(parents=True, exist_ok=True)
     run = Runner(config, logs)
-    header: Json = {"machine": machine(), "config": asdict(config), "logs": str(logs)}
+    header: Json = {"machine": numbers_doc.machine(), "config": asdict(config), "logs": str(logs)}
     info_result = run("info", timeout=600)
     if "error" in info_result:
         print(f"benchmark: cannot start Blender with the add-on: {info_result['error']}\n"
@@ -201,20 +255,12 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     header.update(bpy=info_result["result"]["bpy"],
                   tolerance_available=info_result["result"]["tolerance_available"])
-    results = plan(config, set(args.only), run)
+    results, measured = plan(config, set(args.only), run)
     header["load_average_end"] = os.getloadavg()
     header["total_s"] = time.perf_counter() - run.started
 
-    print_header(header, config)
-    if "nodes" in results:
-        print_nodes(results["nodes"])
-    print_render(results)
-    print_lights(results)
-    print_prune(results)
-    print_vertex(results)
-    print_apply(results)
-    print_tolerance(results)
-    bench_scaling.print_scaling(results)
+    print_header(header)
+    report(results, measured, config, header["bpy"], numbers_doc.target(args))
     print(f"\ntotal {header['total_s']:.0f} s")
 
     document = {"header": header, "targets": targets(render_rows(results)),

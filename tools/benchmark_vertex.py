@@ -1,6 +1,6 @@
 """Per-vertex shading speed: the numpy evaluator's throughput (vertex·lights per second, on
 one core) and the Geometry Nodes (GOURAUD) evaluation time of a 1M-vertex mesh with 8
-lights. Prints a table and writes it as JSON.
+lights. Prints a table, writes it as JSON and as two sections of docs/numbers.md.
 
     ./dev.sh bench-vertex            (or: python tools/benchmark_vertex.py --out out/vertex.json)
 """
@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from tools import numbers_doc  # noqa: E402
 from tools.load import node_groups  # noqa: E402
 
 node_groups()
@@ -152,22 +153,37 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--skip-geometry-nodes", action="store_true")
     parser.add_argument("--out", type=Path, default=Path("out/benchmark_vertex.json"))
+    numbers_doc.add_arguments(parser)
     args = parser.parse_args()
+    numbers = numbers_doc.target(args)
     header = {"machine": platform.machine(), "cores": os.cpu_count(),
               "python": platform.python_version(), "numpy": np.__version__}
     print(f"# {header}")
+    window = numbers_doc.Window()
     results = {"header": header,
                "numpy": bench_numpy(args.vertices, args.lights, args.repeats)}
+    window.close()
     n = results["numpy"]
-    print(f"numpy (1 core) {n['vertices']:>7} vertices × {n['lights']} lights: "
-          f"median {n['median_s']:.3f} s (min {n['min_s']:.3f}, max {n['max_s']:.3f}) → "
-          f"{n['vertex_lights_per_s'] / 1e6:.1f} M vertex·lights/s")
+    with numbers_doc.captured() as printed:
+        print(f"numpy {np.__version__} (1 core) {n['vertices']:>7} vertices × {n['lights']} "
+              f"lights: median {n['median_s']:.3f} s (min {n['min_s']:.3f}, max "
+              f"{n['max_s']:.3f}) → {n['vertex_lights_per_s'] / 1e6:.1f} M vertex·lights/s")
+    numbers_doc.write(numbers, numbers_doc.Section(
+        "bench-vertex-numpy", "Numpy per-vertex evaluator", window, bpy=None,
+        body=printed.getvalue()))
     if not args.skip_geometry_nodes:
+        window = numbers_doc.Window()
         g = results["geometry_nodes"] = bench_geometry_nodes(args.vertices, args.lights,
                                                              args.repeats)
-        print(f"geometry nodes {g['vertices']:>7} vertices × {g['lights']} lights "
-              f"(bpy {g['bpy']}): median {g['median_s']:.3f} s (min {g['min_s']:.3f}, "
-              f"max {g['max_s']:.3f}) → {g['vertex_lights_per_s'] / 1e6:.1f} M vertex·lights/s")
+        window.close()
+        with numbers_doc.captured() as printed:
+            print(f"geometry nodes {g['vertices']:>7} vertices × {g['lights']} lights "
+                  f"(Gouraud): median {g['median_s']:.3f} s (min {g['min_s']:.3f}, max "
+                  f"{g['max_s']:.3f}) → {g['vertex_lights_per_s'] / 1e6:.1f} M "
+                  "vertex·lights/s")
+        numbers_doc.write(numbers, numbers_doc.Section(
+            "bench-vertex-geometry-nodes", "Geometry Nodes per-vertex evaluation", window,
+            bpy=g["bpy"], body=printed.getvalue()))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2))
     print(f"wrote {args.out}")

@@ -4,11 +4,12 @@ error grows with the distance from the origin.
 
 Run from the repository root with a Python that has ``bpy`` (numpy alone: ``--numpy-only``)::
 
-    python tools/hard_case_table.py [--numpy-only] [--out table.md]
+    python tools/hard_case_table.py [--numpy-only] [--out table.md] [--no-numbers]
 
 With ``bpy`` it builds the extension from this checkout and installs it into a temporary
 Blender user folder (as the tests do), then evaluates the Geometry Nodes modifier and renders
-with Cycles. Blender's own console output is silenced; the tables go to stdout (and --out).
+with Cycles. Blender's own console output is silenced; the tables go to stdout (and --out)
+and, unless ``--numpy-only``, into their section of docs/numbers.md.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ for _path in (ROOT / "tests" / "support", ROOT):
         sys.path.insert(0, str(_path))
 
 import hard_cases as hc  # noqa: E402
+import numbers_doc  # noqa: E402  (a sibling module: this file runs as a script from tools/)
 
 FAIL = " ✗"
 
@@ -147,11 +149,19 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--numpy-only", action="store_true", help="skip Blender")
     parser.add_argument("--out", type=Path, help="also write the Markdown here")
+    numbers_doc.add_arguments(parser)
     args = parser.parse_args(argv)
-    text = tables(*collect(args.numpy_only))
+    window = numbers_doc.Window()
+    version, *measured = collect(args.numpy_only)
+    window.close()
+    text = tables(version, *measured)
     print(text, end="")
     if args.out:
         args.out.write_text(text, encoding="utf-8")
+    if version.startswith("Blender "):  # every backend: a numpy-only table replaces nothing
+        numbers_doc.write(numbers_doc.target(args), numbers_doc.Section(
+            "hard-cases", "Hard cases", window, bpy=version.removeprefix("Blender "),
+            body=text, markdown=True))
 
 
 if __name__ == "__main__":

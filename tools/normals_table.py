@@ -8,7 +8,7 @@ normals of the plain mean (MEAN), area-weighted (AREA) and angle-weighted (ANGLE
 
 Run from the repository root with a Python that has ``bpy``::
 
-    python tools/normals_table.py
+    python tools/normals_table.py        (also writes its section of docs/numbers.md)
 
 The two modules are loaded from their files: the repository root is the add-on package, so
 ``import addon...`` would import the whole add-on (and need it installed).
@@ -16,12 +16,14 @@ The two modules are loaded from their files: the repository root is the add-on p
 
 from __future__ import annotations
 
+import argparse
 import importlib.util
 import sys
 from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
 
+import numbers_doc  # a sibling module: this file runs as a script from tools/
 import numpy as np
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
@@ -89,5 +91,19 @@ def table() -> str:
     return "\n".join([header, *body, "", note])
 
 
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    numbers_doc.add_arguments(parser)
+    args = parser.parse_args(argv)
+    import bpy
+
+    window = numbers_doc.Window()
+    text = table()
+    window.close()
+    print(text)
+    numbers_doc.write(numbers_doc.target(args), numbers_doc.Section(
+        "normals", "Normals", window, bpy=bpy.app.version_string, body=text, markdown=True))
+
+
 if __name__ == "__main__":
-    print(table())
+    main()

@@ -1,6 +1,7 @@
-"""The README stays a front door, and every relative link of the docs leads somewhere: to a
-file that exists and, for a ``#section`` link into Markdown, to one of its headings (as
-GitHub names their anchors)."""
+"""The README stays a front door, every relative link of the docs leads somewhere (to a file
+that exists and, for a ``#section`` link into Markdown, to one of its headings, as GitHub
+names their anchors), and docs/numbers.md is what ``tools/numbers_doc.py`` writes: each
+bench's run replaces its own section only."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import re
 from pathlib import Path
 
 import pytest
+from tools import numbers_doc
 
 ROOT = Path(__file__).resolve().parents[2]
 README = ROOT / "README.md"
@@ -92,3 +94,77 @@ def test_the_link_check_finds_a_missing_file_and_a_missing_heading(tmp_path):
 
 def test_repeated_headings_get_numbered_anchors():
     assert anchors("## Limits\n\ntext\n\n## Limits\n") == {"limits", "limits-1"}
+
+
+# --- docs/numbers.md: written by the benches through tools/numbers_doc.py -----------------
+
+def _section(key: str, body: str, **fields) -> numbers_doc.Section:
+    window = numbers_doc.Window(date="2025-01-02 03:04 UTC", load_before=(1.0, 2.0, 3.0))
+    window.load_after, window.seconds = (4.0, 5.0, 6.0), 7.0
+    machine = {"cpu": "Test CPU @ 1 GHz", "cores": 2, "usable_cores": 2, "system": "Linux",
+               "python": "3.11.0", "git": "abc1234"}
+    return numbers_doc.Section(key, key.title(), window, body=body, machine=machine,
+                               **{"bpy": "5.0.1", "command": "./dev.sh bench"} | fields)
+
+
+def test_a_section_says_where_when_and_how_it_was_measured():
+    text = _section("bench-render", "GL 297 ms", command="./dev.sh bench --only render").text()
+    for fact in ("<!-- numbers:bench-render begin -->", "## Bench-Render",
+                 "`./dev.sh bench --only render`", "2025-01-02 03:04 UTC", "7 s", "abc1234",
+                 "Test CPU @ 1 GHz, 2 cores", "bpy 5.0.1", "1.00 / 2.00 / 3.00 before",
+                 "4.00 / 5.00 / 6.00 after", "```text\nGL 297 ms\n```",
+                 "<!-- numbers:bench-render end -->"):
+        assert fact in text
+
+
+def test_a_run_replaces_only_its_own_section():
+    document = numbers_doc.replace_section("", _section("bench-nodes", "nodes 1"))
+    assert document.startswith(numbers_doc.INTRO)
+    document = numbers_doc.replace_section(document, _section("bench-render", "render 1"))
+    before = document
+    document = numbers_doc.replace_section(document, _section("bench-nodes", "nodes 2"))
+    assert "nodes 1" not in document and "nodes 2" in document
+    assert document.count("numbers:bench-nodes begin") == 1
+    assert document.split("<!-- numbers:bench-render begin")[1] == before.split(
+        "<!-- numbers:bench-render begin")[1]  # the other section, byte for byte
+    assert document.index("nodes 2") < document.index("render 1")  # kept in its place
+
+
+def test_markdown_bodies_are_not_fenced():
+    text = _section("normals", "| a | b |\n|---|---|", markdown=True).text()
+    assert "```" not in text and "| a | b |" in text
+
+
+def test_write_keeps_the_rest_of_the_file(tmp_path):
+    path = tmp_path / "docs" / "numbers.md"
+    numbers_doc.write(path, _section("bench-bake", "bake 1"))
+    numbers_doc.write(path, _section("bench-vertex-numpy", "numpy 1"))
+    numbers_doc.write(path, _section("bench-bake", "bake 2"))
+    text = path.read_text(encoding="utf-8")
+    assert "bake 2" in text and "numpy 1" in text and "bake 1" not in text
+    numbers_doc.write(None, _section("bench-bake", "bake 3"))  # --no-numbers
+    assert path.read_text(encoding="utf-8") == text
+
+
+def test_the_command_is_dev_sh_s_when_dev_sh_ran_the_script(monkeypatch):
+    script = str(ROOT / "tools" / "benchmark.py")
+    monkeypatch.setenv("GL_DEV_COMMAND", "./dev.sh bench --only render")
+    monkeypatch.setenv("GL_DEV_SCRIPT", "tools/benchmark.py")
+    assert numbers_doc.command([script, "--only", "render"]) == "./dev.sh bench --only render"
+    other = str(ROOT / "tools" / "normals_table.py")
+    assert numbers_doc.command([other, "--no-numbers"]) == (
+        "python tools/normals_table.py --no-numbers")
+
+
+def test_captured_output_is_still_printed(capsys):
+    with numbers_doc.captured() as printed:
+        print("a table")
+    assert printed.getvalue() == "a table\n"
+    assert capsys.readouterr().out == "a table\n"
+
+
+def test_numbers_md_has_each_section_once_and_closed():
+    text = (ROOT / "docs" / "numbers.md").read_text(encoding="utf-8")
+    begins = re.findall(r"<!-- numbers:(\S+) begin -->", text)
+    ends = re.findall(r"<!-- numbers:(\S+) end -->", text)
+    assert begins == ends and len(set(begins)) == len(begins)
