@@ -9,6 +9,7 @@ import re
 from pathlib import Path
 
 import pytest
+
 from tools import numbers_doc
 
 ROOT = Path(__file__).resolve().parents[2]
