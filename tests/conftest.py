@@ -22,6 +22,7 @@ uses one of the fixtures above or ``blender``-marks itself, or if its module imp
 from __future__ import annotations
 
 import atexit
+import importlib
 import importlib.util
 import os
 import shutil
@@ -194,6 +195,23 @@ def blender() -> ModuleType:
     import bpy
 
     return bpy
+
+
+def _judge(module_name: str) -> ModuleType:
+    """A judge's module from tests/support once its require() passed; a judge that cannot
+    run here fails the fixture, so its tests ERROR with the reason (never skip)."""
+    judge = importlib.import_module(module_name)
+    try:
+        judge.require()
+    except judge.JudgeMissing as exc:
+        pytest.fail(str(exc), pytrace=False)
+    return judge
+
+
+@pytest.fixture(scope="session")
+def mesa() -> ModuleType:
+    """Mesa's llvmpipe, fixed-function GL and GLSL (tests/support/mesa.py)."""
+    return _judge("mesa")
 
 
 @pytest.fixture(autouse=True)
