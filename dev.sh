@@ -86,25 +86,52 @@ supported_versions() {
 
 venv_python() { printf '%s' "$ROOT/.venv/bpy-$1/bin/python"; }
 
-# The Khronos glTF Validator (npm, pinned by tools/gltf_validator/package-lock.json) for the
-# bake's export tests; reinstalled when the lockfile changes.
-ensure_gltf_validator() {
-    local dir="tools/gltf_validator"
+# The Debian packages of the test judges: Mesa's llvmpipe through OSMesa (tests/support/mesa.py),
+# glslang (tests/support/glsl_check.py), Chromium for three.js (tests/support/threejs.py).
+JUDGE_PACKAGES=(libosmesa6 glslang-tools chromium)
+
+# Installs the missing ones with apt-get as root (CI); anyone else gets the command to run.
+ensure_judge_packages() {
+    command -v dpkg-query >/dev/null 2>&1 \
+        || die "no dpkg-query: the test judges need the Debian packages ${JUDGE_PACKAGES[*]}"
+    local package missing=()
+    for package in "${JUDGE_PACKAGES[@]}"; do
+        [[ "$(dpkg-query -W -f='${Status}' "$package" 2>/dev/null)" == "install ok installed" ]] \
+            || missing+=("$package")
+    done
+    [[ ${#missing[@]} -eq 0 ]] && return 0
+    if [[ "$(id -u)" != 0 ]]; then
+        die "the test judges need Debian packages that are missing; run:
+    sudo apt-get update && sudo apt-get install -y --no-install-recommends ${missing[*]}"
+    fi
+    say "installing the test judges' Debian packages: ${missing[*]} …"
+    DEBIAN_FRONTEND=noninteractive apt-get update -qq >&2 || die "apt-get update failed"
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+        "${missing[@]}" >&2 || die "apt-get install ${missing[*]} failed"
+}
+
+# An npm tool of the tests, pinned by DIR/package-lock.json, reinstalled when the lockfile
+# changes: the Khronos glTF Validator (tools/gltf_validator) for the bake's export tests,
+# three.js and its browser driver (tools/threejs_viewer) for tests/support/threejs.py.
+ensure_npm_tool() {
+    local dir="$1"
     local stamp="$dir/node_modules/.gl-lock.sha256"
     local want
     want="$(sha256sum "$dir/package-lock.json" | cut -d' ' -f1)"
     if [[ -f "$stamp" && "$(cat "$stamp")" == "$want" ]]; then
         return 0
     fi
-    command -v npm >/dev/null 2>&1 || die "npm not found (the glTF validator needs node 20 and npm)"
-    say "installing the glTF validator into $dir/node_modules …"
+    command -v npm >/dev/null 2>&1 || die "npm not found ($dir needs node 20 and npm)"
+    say "installing $dir/node_modules …"
     npm ci --prefix "$dir" --no-audit --no-fund --loglevel=error >&2 \
         || die "npm ci failed in $dir"
     printf '%s' "$want" >"$stamp"
 }
 
 cmd_test() {
-    ensure_gltf_validator
+    ensure_judge_packages
+    ensure_npm_tool tools/gltf_validator
+    ensure_npm_tool tools/threejs_viewer
     local version rc line
     local -a summary=()
     local total_passed=0 total_failed=0 total_skipped=0 failed_versions=0

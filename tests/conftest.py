@@ -214,6 +214,24 @@ def mesa() -> ModuleType:
     return _judge("mesa")
 
 
+@pytest.fixture(scope="session")
+def glslang() -> ModuleType:
+    """glslang, the GLSL / GLSL ES reference front end (tests/support/glsl_check.py)."""
+    return _judge("glsl_check")
+
+
+@pytest.fixture(scope="module")
+def threejs():
+    """three.js in headless Chromium (tests/support/threejs.py): one viewer per module."""
+    judge = _judge("threejs")
+    try:
+        viewer = judge.Viewer()
+    except judge.JudgeMissing as exc:
+        pytest.fail(str(exc), pytrace=False)
+    with viewer:
+        yield viewer
+
+
 @pytest.fixture(autouse=True)
 def _fresh_blender_scene(request: pytest.FixtureRequest) -> None:
     """Each Blender test starts from an empty scene with the add-on installed and enabled."""
