@@ -204,8 +204,10 @@ def _judge(module_name: str) -> ModuleType:
     try:
         judge.require()
     except judge.JudgeMissing as exc:
-        pytest.fail(str(exc), pytrace=False)
-    return judge
+        reason = str(exc)
+    else:
+        return judge
+    pytest.fail(reason, pytrace=False)
 
 
 @pytest.fixture(scope="session")
@@ -227,9 +229,12 @@ def threejs():
     try:
         viewer = judge.Viewer()
     except judge.JudgeMissing as exc:
-        pytest.fail(str(exc), pytrace=False)
-    with viewer:
-        yield viewer
+        reason = str(exc)
+    else:
+        with viewer:
+            yield viewer
+        return
+    pytest.fail(reason, pytrace=False)
 
 
 @pytest.fixture(autouse=True)
