@@ -140,6 +140,38 @@ def test_feedback_returns_the_primary_colour_and_the_secondary_apart(mesa):
     assert "secondary" not in summed
 
 
+# glColorMaterial (GL 1.5 2.14.3): the current colour stands for these material colours
+TRACKED = {"GL_AMBIENT_AND_DIFFUSE": ("ambient", "diffuse"), "GL_AMBIENT": ("ambient",),
+           "GL_DIFFUSE": ("diffuse",), "GL_SPECULAR": ("specular",),
+           "GL_EMISSION": ("emission",)}
+
+
+@pytest.mark.parametrize("mode", sorted(TRACKED))
+def test_color_material_lights_each_vertex_with_its_colour(mesa, mode):
+    """Per-vertex colours standing for a material colour, with separate specular: both
+    colours equal the reference lit with that vertex's material."""
+    lights, material, scene, positions, normals, backfacing = random_case(3)
+    scene["clamp"] = False
+    rng = np.random.default_rng(11)
+    colors = rng.uniform(0.0, 1.0, (len(positions), 3))
+    state = gl_state(lights, material, scene)
+    state["color_material"] = mode
+    state["light_model"]["GL_LIGHT_MODEL_COLOR_CONTROL"] = "GL_SEPARATE_SPECULAR_COLOR"
+    lit = mesa.light_vertices(state, positions, normals, colors=colors, backfacing=backfacing)
+    # the secondary colour is the specular term alone (2.14.1): no ambient, diffuse, emission
+    no_specular = {"specular": 0.0, "shininess": material["shininess"]}
+    only_specular = {"ambient": 0.0, "diffuse": 0.0, "emission": 0.0}
+    for k in range(len(positions)):
+        own = {**material, **{name: colors[k] for name in TRACKED[mode]}}
+        point = (positions[k:k + 1], normals[k:k + 1], backfacing[k:k + 1])
+        common = {"eye": EYE, "view_axis": VIEW_AXIS, "lights": lights}
+        primary = ref.shade(*point, **common, material={**own, **no_specular}, scene=scene)
+        secondary = ref.shade(*point, **common, material={**own, **only_specular},
+                              scene={**scene, "global_ambient": np.zeros(3)})
+        close(lit["primary"][k, :3], primary[0])
+        close(lit["secondary"][k], secondary[0])
+
+
 def test_lit_vertex_colours_are_clamped_unless_asked(mesa):
     bright = {"lights": [{**SUN_UP, "GL_DIFFUSE": [3.0, 3.0, 3.0, 1.0]}]}
     point = ([[0.0, 0.0, -2.0]], [[0.0, 0.0, 1.0]])

@@ -50,6 +50,7 @@ import select
 import struct
 import subprocess
 import sys
+import tempfile
 from typing import Any
 
 import numpy as np
@@ -70,9 +71,10 @@ class MesaError(RuntimeError):
 class _Worker:
     def __init__(self) -> None:
         env = os.environ | {"PYOPENGL_PLATFORM": "osmesa"}
+        self.stderr = tempfile.TemporaryFile()  # a file: a full pipe would stall the worker
         self.process = subprocess.Popen(
             [sys.executable, str(WORKER)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE, env=env)
+            stderr=self.stderr, env=env)
 
     def call(self, operation: str, arguments: dict[str, Any]) -> Any:
         process = self.process
@@ -85,7 +87,8 @@ class _Worker:
             status, result = pickle.loads(self._read(size))
         except (OSError, EOFError, TimeoutError) as exc:
             self.close()
-            stderr = process.stderr.read().decode(errors="replace") if process.stderr else ""
+            self.stderr.seek(0)
+            stderr = self.stderr.read().decode(errors="replace")
             raise MesaError(f"the Mesa worker died ({exc!r}, exit {process.returncode}):\n"
                             f"{stderr}") from None
         if status != "ok":

@@ -44,8 +44,17 @@ const page = await browser.newPage();
 const messages = [];
 page.on('console', (message) => messages.push(message.text()));
 page.on('pageerror', (error) => messages.push(String(error)));
+page.on('response', (response) => {
+  if (response.status() >= 400) messages.push(`${response.status()} ${response.url()}`);
+});
 await page.goto(`${origin}/`);
-await page.waitForFunction(() => window.renderGlb !== undefined, null, { timeout: 60000 });
+try {
+  await page.waitForFunction(() => window.judgeInfo !== undefined, null, { timeout: 60000 });
+} catch (error) {
+  process.stderr.write(`the page did not load: ${error}\n${messages.join('\n')}\n`);
+  await browser.close();
+  process.exit(1);
+}
 const info = await page.evaluate(() => window.judgeInfo);
 process.stdout.write(JSON.stringify({ ready: true, ...info }) + '\n');
 
