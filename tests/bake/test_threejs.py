@@ -70,9 +70,9 @@ def _textured_quad() -> None:
     links.new(texture.outputs["Color"], multiply.inputs[6])
     links.new(attribute.outputs["Color"], multiply.inputs[7])
     # The exporter's unlit form (what its importer builds): Emission seen by camera rays only.
-    # A colour straight into Surface exports too, but then the exporter does not see the
-    # multiply (it looks for it behind a colour socket): a white COLOR_0, the attribute as
-    # COLOR_1.
+    # The multiply straight into Surface is unlit too, but bpy 5.0.1's exporter then misses
+    # the multiply (it looks for one behind a colour socket) and writes a white COLOR_0 with
+    # the attribute as COLOR_1 (measured; 4.2.23 writes the attribute as COLOR_0).
     emission = nodes.new("ShaderNodeEmission")
     links.new(multiply.outputs[2], emission.inputs["Color"])
     camera_only = nodes.new("ShaderNodeMixShader")
