@@ -212,7 +212,8 @@ def report(results: Json, measured: dict[str, Measured], config: Config, bpy: st
             continue
         numbers_doc.write(numbers, numbers_doc.Section(
             f"bench-{section}", SECTION_TITLES[section], done.window, bpy=bpy,
-            body=printed.getvalue()))
+            body=printed.getvalue(),
+            after=tuple(f"bench-{s}" for s in SECTIONS[:SECTIONS.index(section)])))
 
 
 def main(argv: list[str] | None = None) -> int:

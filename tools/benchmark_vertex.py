@@ -183,7 +183,7 @@ def main() -> None:
                   "vertex·lights/s")
         numbers_doc.write(numbers, numbers_doc.Section(
             "bench-vertex-geometry-nodes", "Geometry Nodes per-vertex evaluation", window,
-            bpy=g["bpy"], body=printed.getvalue()))
+            bpy=g["bpy"], body=printed.getvalue(), after=("bench-vertex-numpy",)))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2))
     print(f"wrote {args.out}")

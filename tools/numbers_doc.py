@@ -78,23 +78,31 @@ def cpu_model() -> str:
     return platform.processor() or "unknown"
 
 
+def checkout() -> str:
+    """The commit measured, and whether files differ from it (numbers.md aside: the benches
+    write it themselves)."""
+    commit = _git("rev-parse", "--short", "HEAD")
+    dirty = bool(_git("status", "--porcelain", "--untracked-files=no", "--", ".",
+                      f":!{NUMBERS.relative_to(ROOT)}"))
+    return f"{commit}{' (uncommitted changes)' if dirty else ''}" if commit else "?"
+
+
 def machine() -> dict[str, Any]:
     """The machine, the checkout and the time: what every bench's report starts with."""
-    commit = _git("rev-parse", "--short", "HEAD")
-    dirty = bool(_git("status", "--porcelain", "--untracked-files=no"))
     return {"cpu": cpu_model(), "cores": os.cpu_count(),
             "usable_cores": len(os.sched_getaffinity(0)),
             "system": f"{platform.system()} {platform.release()} {platform.machine()}",
             "python": platform.python_version(), "load_average_start": os.getloadavg(),
-            "git": f"{commit}{' (uncommitted changes)' if dirty else ''}",
-            "date": time.strftime("%Y-%m-%d %H:%M:%S %Z")}
+            "git": checkout(), "date": time.strftime("%Y-%m-%d %H:%M:%S %Z")}
 
 
 @dataclass
 class Window:
-    """When one measurement ran and how loaded the machine was before and after it."""
+    """When one measurement ran, on which commit, and how loaded the machine was before and
+    after it."""
 
     date: str = field(default_factory=lambda: time.strftime("%Y-%m-%d %H:%M %Z"))
+    git: str = field(default_factory=checkout)
     load_before: tuple[float, float, float] = field(default_factory=os.getloadavg)
     load_after: tuple[float, float, float] | None = None
     seconds: float | None = None
@@ -131,6 +139,8 @@ class Section:
     bpy: str | None  # the Blender version measured, None for a bench without Blender
     body: str  # what the bench printed
     markdown: bool = False  # the body is Markdown (tables) rather than plain text
+    after: tuple[str, ...] = ()  # the keys it follows: a new section goes after the last of
+    #                              them already in the file (else at the end)
     command: str = field(default_factory=command)
     machine: dict[str, Any] = field(default_factory=machine)
 
@@ -144,7 +154,7 @@ class Section:
         lines = [
             _begin(self.key), f"## {self.title}", "",
             f"- command: `{self.command}`",
-            f"- run: {w.date}{took}; git {m['git'] or '?'}",
+            f"- run: {w.date}{took}; git {w.git}",
             f"- machine: {m['cpu']}, {m['cores']} cores ({m['usable_cores']} usable), "
             f"{m['system']}",
             f"- bpy {self.bpy}, Python {m['python']}" if self.bpy else
@@ -157,14 +167,22 @@ class Section:
         return "\n".join(lines) + "\n"
 
 
+def _block(key: str) -> re.Pattern[str]:
+    return re.compile(re.escape(_begin(key)) + r".*?" + re.escape(_end(key)) + r"\n?", re.S)
+
+
 def replace_section(document: str, section: Section) -> str:
-    """The document with the section's block replaced, or appended if it had none."""
+    """The document with the section's block replaced; a new one goes after the last of the
+    keys it follows that the document has, else at the end."""
     block = section.text()
-    pattern = re.compile(re.escape(_begin(section.key)) + r".*?" + re.escape(_end(section.key))
-                         + r"\n?", re.S)
-    if pattern.search(document):
-        return pattern.sub(lambda _match: block, document, count=1)
+    if _block(section.key).search(document):
+        return _block(section.key).sub(lambda _match: block, document, count=1)
     document = document or INTRO
+    for key in reversed(section.after):
+        found = _block(key).search(document)
+        if found:
+            rest = document[found.end():].lstrip("\n")
+            return document[:found.end()] + "\n" + block + ("\n" + rest if rest else "")
     return document.rstrip("\n") + "\n\n" + block
 
 

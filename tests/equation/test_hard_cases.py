@@ -140,7 +140,7 @@ def test_cycles_far_from_the_origin(gl, view):
     assert total[0].max_abs <= hc.TOLERANCE
     if view:  # eye − P of two float32 values within a factor 2 is exact (Sterbenz)
         assert all(s.ok and s.max_abs <= hc.TOLERANCE for s in shading)
-    # Growth ≈ offset · 2⁻²⁴ · C: measured C ≤ 10 for both vectors (README table).
+    # Growth ≈ offset · 2⁻²⁴ · C: measured C ≤ 10 for both vectors (docs/numbers.md, Hard cases).
     for offset, m in zip(hc.OFFSETS[1:], total[1:], strict=True):
         assert m.max_abs <= 16.0 * offset * np.linalg.norm(hc.OFFSET_DIRECTION) * hc.EPS32
 

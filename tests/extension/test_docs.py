@@ -100,10 +100,11 @@ def test_repeated_headings_get_numbered_anchors():
 # --- docs/numbers.md: written by the benches through tools/numbers_doc.py -----------------
 
 def _section(key: str, body: str, **fields) -> numbers_doc.Section:
-    window = numbers_doc.Window(date="2025-01-02 03:04 UTC", load_before=(1.0, 2.0, 3.0))
+    window = numbers_doc.Window(date="2025-01-02 03:04 UTC", git="abc1234",
+                                load_before=(1.0, 2.0, 3.0))
     window.load_after, window.seconds = (4.0, 5.0, 6.0), 7.0
     machine = {"cpu": "Test CPU @ 1 GHz", "cores": 2, "usable_cores": 2, "system": "Linux",
-               "python": "3.11.0", "git": "abc1234"}
+               "python": "3.11.0"}
     return numbers_doc.Section(key, key.title(), window, body=body, machine=machine,
                                **{"bpy": "5.0.1", "command": "./dev.sh bench"} | fields)
 
@@ -129,6 +130,24 @@ def test_a_run_replaces_only_its_own_section():
     assert document.split("<!-- numbers:bench-render begin")[1] == before.split(
         "<!-- numbers:bench-render begin")[1]  # the other section, byte for byte
     assert document.index("nodes 2") < document.index("render 1")  # kept in its place
+
+
+def test_a_new_section_goes_after_the_sections_it_follows():
+    document = numbers_doc.replace_section("", _section("bench-nodes", "nodes"))
+    document = numbers_doc.replace_section(document, _section("bench-bake", "bake"))
+    document = numbers_doc.replace_section(document, _section(
+        "bench-render", "render", after=("bench-nodes", "bench-lights")))
+    assert document.index("nodes") < document.index("render") < document.index("bake")
+    assert "\n\n\n" not in document and document.endswith("end -->\n")
+    document = numbers_doc.replace_section(document, _section(
+        "bench-scaling", "scaling", after=("bench-nodes", "bench-bake")))
+    assert document.index("bake") < document.index("scaling")
+    assert "\n\n\n" not in document and document.endswith("end -->\n")
+
+
+def test_the_commit_is_the_one_measured():
+    window = numbers_doc.Window()
+    assert window.git == numbers_doc.checkout() and window.git != "?"
 
 
 def test_markdown_bodies_are_not_fenced():

@@ -27,7 +27,7 @@ from scenes import GLScene
 
 PIXEL_TOLERANCE = 1e-4
 CORNER_TOLERANCE = 1e-5
-SLOTS = 4  # addon/shading/instancers.py MAX_SLOTS, as the README states it
+SLOTS = 4  # addon/shading/instancers.py MAX_SLOTS, as docs/guide.md states it
 TAG = "_gl_lighting_instance"
 
 
