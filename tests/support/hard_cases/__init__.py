@@ -5,8 +5,8 @@ Shared by ``tests/equation/test_hard_cases.py`` (the assertions) and
 ``tools/hard_case_table.py`` (its section of docs/numbers.md), which use the names below.
 The modules: ``error_model`` (bounds, ULPs, the measured record), ``catalogue`` (the
 point-set cases), ``numpy_runner``, ``geometry_nodes``, ``renders`` (Cycles, also far from
-the origin) and ``seam``. Nothing here imports ``bpy`` at module level: the numpy backend runs without
-Blender, the Geometry Nodes and Cycles runners import it when called.
+the origin) and ``seam``. Nothing here imports ``bpy`` at module level: the numpy backend
+runs without Blender, the Geometry Nodes and Cycles runners import it when called.
 
 How errors are measured (the conventions the table states):
 
