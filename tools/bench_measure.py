@@ -203,6 +203,19 @@ def _model_group(material):
     return node.node_tree if node is not None and node.type == "GROUP" else None
 
 
+def _nested_groups(tree) -> list:
+    """Every group a tree uses, at any depth: the light sources sit in the model group's
+    chunks of 8 ("GL Sum · …"), not in the model group itself."""
+    found, stack = {}, [tree]
+    while stack:
+        for node in stack.pop().nodes:
+            inner = node.node_tree if node.type == "GROUP" else None
+            if inner is not None and inner.name not in found:
+                found[inner.name] = inner
+                stack.append(inner)
+    return list(found.values())
+
+
 def node_stats(scene) -> Json:
     """Nodes per material (mean and range: materials differ where the add-on culled a light
     from some of them) and GL lights per material (source groups its model group reads).
@@ -216,9 +229,8 @@ def node_stats(scene) -> Json:
             cache[key] = material.gl_lighting.node_count
         counts.append(cache[key])
         if group is not None:
-            lights.append(len({n.node_tree.name for n in group.nodes if n.type == "GROUP"
-                               and n.node_tree is not None
-                               and n.node_tree.name.startswith(LIGHT_GROUP_PREFIX)}))
+            lights.append(len({tree.name for tree in _nested_groups(group)
+                               if tree.name.startswith(LIGHT_GROUP_PREFIX)}))
     counts = counts or [0]
     out = {"nodes": statistics.mean(counts), "nodes_min": min(counts),
            "nodes_max": max(counts), "model_groups": len(cache)}
