@@ -6,6 +6,7 @@
     bake/      bake to colour attributes and images
     inspect/   the point inspector
     compare/   renders against Cycles
+    code/      the look as code: GLSL / GLSL ES / Godot shaders, GL calls out and in
     ui/        the panels and menus the features share
     core/      what every feature reads and records (no feature's own logic), and the
                property groups of the scripting API
@@ -15,9 +16,9 @@ Arrows run one way: ``ui`` → the features → ``core`` → ``node_groups``
 below and are undone in reverse, so nothing is left behind when the extension is disabled.
 """
 
-from . import bake, compare, core, inspect, look, shading, ui
+from . import bake, code, compare, core, inspect, look, shading, ui
 
-_PACKAGES = (core, look, bake, shading, compare, inspect, ui)
+_PACKAGES = (core, look, bake, shading, compare, inspect, code, ui)
 
 
 def register() -> None:

@@ -18,6 +18,7 @@ from ...node_groups.equation.parameters import (
     by_name,
 )
 from .. import look
+from ..code import ui as code_ui
 from ..compare import ui as compare_ui
 from ..core import ownership, scene_reader
 from ..look import sync
@@ -125,6 +126,7 @@ class SCENE_PT_gl_lighting(PropertiesPanel, bpy.types.Panel):
 
         draw_light_count_note(layout, scene)
         draw_bake(layout)
+        code_ui.draw(layout)
         compare_ui.draw(layout, context)
 
 
@@ -181,6 +183,7 @@ class DATA_PT_gl_lighting_light(PropertiesPanel, bpy.types.Panel):
         if light.type == "SPOT":
             layout.label(text="Spot Blend has no GL counterpart and is ignored", icon="INFO")
 
+        code_ui.draw_copy(layout, "LIGHT")
         scene = getattr(context, "scene", None)
         if scene is not None:
             draw_light_count_note(layout, scene)
@@ -214,6 +217,7 @@ class MATERIAL_PT_gl_lighting(PropertiesPanel, bpy.types.Panel):
             col.prop(material.gl_lighting, "node_count")
         else:
             col.label(text="GL look not applied to this material", icon="DOT")
+        code_ui.draw_copy(layout, "MATERIAL")
 
 
 class OBJECT_PT_gl_lighting(PropertiesPanel, bpy.types.Panel):

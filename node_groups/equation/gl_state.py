@@ -11,6 +11,7 @@ light between the model's world-space fields (``model.LIGHT_FIELDS``) and this s
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -134,7 +135,7 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / length if length > 0 else v
 
 
-def to_eye(light_type: LightType, fields: dict[str, ArrayLike], cutoff_degrees: float,
+def to_eye(light_type: LightType, fields: Mapping[str, ArrayLike], cutoff_degrees: float,
            world_to_eye: np.ndarray) -> GLValues:
     """The GL values of one light from its world-space model fields (``position``, ``axis``
     and the colours, attenuations and spot exponent by :data:`model.LIGHT_FIELDS` name),

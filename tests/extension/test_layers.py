@@ -12,7 +12,7 @@ from paths import REPO_ROOT
 ADDON = REPO_ROOT / "addon"
 # A package may import packages of a lower rank, never of its own rank or a higher one.
 RANKS = {"core": 0, "shading": 1, "passes": 1, "look": 2, "bake": 3, "inspect": 3,
-         "compare": 3, "ui": 4}
+         "compare": 3, "code": 3, "ui": 4}
 
 
 def _package_imports(path) -> set[str]:
