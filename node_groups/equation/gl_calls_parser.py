@@ -325,7 +325,11 @@ class _Parser:
 
     def argument(self, tokens: list[_Token], call: str, line: int) -> _Argument:
         text = " ".join(t.text for t in tokens)
-        tokens = _without_casts(tokens)
+        stripped = _without_casts(tokens)
+        # (GLfloat[4]){…}: a compound literal's size, the rest filled with 0 as in C
+        cast = tokens[:len(tokens) - len(stripped)]
+        sizes = [int(_number(t)[0]) for t in cast if t.kind == "number"]
+        tokens = stripped
         if tokens and tokens[0].text == "&":  # &array[0] or &scalar: the same values
             tokens = tokens[1:]
             if len(tokens) == 4 and tokens[1].text == "[" and tokens[2].text in ("0", "0u") \
@@ -342,7 +346,11 @@ class _Parser:
                 values = self.literal_list(tokens[1:-1], "the array", line)
                 if isinstance(values, str):
                     raise GLCallsError(f"line {line}: {call}: {values}")
-                return _Argument(values=values, text=text)
+                if sizes and len(values) > sizes[0]:
+                    raise GLCallsError(f"line {line}: {call}: {text!r} has more values "
+                                       "than its size")
+                return _Argument(values=values + [0.0] * (sizes[0] - len(values) if sizes
+                                                          else 0), text=text)
         first = tokens[0]
         if first.kind == "name" and first.text.startswith("GL_"):
             if len(tokens) == 1:

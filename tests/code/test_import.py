@@ -198,7 +198,6 @@ def test_more_than_eight_lights_export_the_first_eight_and_say_so(gl):
 
 def test_the_operators_write_read_and_copy(gl, tmp_path):
     built = code_scenes.build("PHONG")
-    scene = built["scene"]
     written = {}
     for target in ("GLSL", "GLSL_ES", "GODOT", "GL_CALLS"):
         folder = tmp_path / target
@@ -223,6 +222,10 @@ def test_the_operators_write_read_and_copy(gl, tmp_path):
     assert bpy.ops.gl_lighting.copy_gl_calls(what="SCENE") == {"FINISHED"}
     with bpy.context.temp_override(object=built["lights"][1]):
         assert bpy.ops.gl_lighting.copy_gl_calls(what="LIGHT") == {"FINISHED"}
+    copied = bpy.context.window_manager.clipboard
+    if copied:  # a headless Blender may have no clipboard
+        assert "glLightf(GL_LIGHT1, GL_SPOT_CUTOFF, 35.0f);" in copied
+        assert "GL_LIGHT0" not in copied
     with bpy.context.temp_override(object=built["object"]), \
             pytest.raises(RuntimeError, match="not a GL light"):
         bpy.ops.gl_lighting.copy_gl_calls(what="LIGHT")

@@ -1,10 +1,10 @@
 """Every operation of the expression type (``expr.FLOAT_OPS``, ``VECTOR_OPS``, ``CLAMP01``)
 is covered by every backend with the same semantics: the constant folder (what a pruned
-graph computes at build time), the numpy evaluator and the node builder in a Geometry Nodes
-tree (the same Math / Vector Math / Mix nodes the shader trees get). A new operation that
-one backend lacks, or computes differently, fails here, including the singular inputs where
-Blender's nodes define a result (x/0 = 0, a negative base to a fractional power = 0,
-normalize(0) = 0, 0^0 = 1)."""
+graph computes at build time), the numpy evaluator, the node builder in a Geometry Nodes
+tree (the same Math / Vector Math / Mix nodes the shader trees get) and the code printer
+(GLSL, run by Mesa). A new operation that one backend lacks, or computes differently, fails
+here, including the singular inputs where Blender's nodes define a result (x/0 = 0, a
+negative base to a fractional power = 0, normalize(0) = 0, 0^0 = 1)."""
 
 from __future__ import annotations
 
@@ -140,4 +140,31 @@ def test_geometry_nodes_compute_every_operation_as_numpy_does(gl, values: dict) 
     for key, e in operations.items():
         (want,) = numpy_backend.evaluate([e], values, dtype=np.float32)
         np.testing.assert_allclose(got[key], want, rtol=1e-6, atol=1e-6,
+                                   err_msg=f"{key} at {values}")
+
+
+def _glsl_value(mesa, e, values: dict) -> np.ndarray:
+    """The operation printed by the code backend into a GLSL 1.20 fragment shader, its
+    inputs uniforms, run by Mesa on one point."""
+    from node_groups.equation import code_printer
+
+    names = sorted(pure_expr.inputs_of([e]))
+    printed = code_printer.print_graph([e], {n: n for n in names})
+    kinds = {n: "float" if n in FLOATS else "vec3" for n in names}
+    out = printed.outputs[0] if e.kind == pure_expr.VECTOR else f"vec3({printed.outputs[0]})"
+    fragment = "\n".join(["#version 120", *(f"uniform {kinds[n]} {n};" for n in names),
+                          *printed.helpers, "void main() {", *printed.statements,
+                          f"    gl_FragColor = vec4({out}, 1.0);", "}"])
+    vertex = "#version 120\nvoid main() { gl_Position = gl_Vertex; }"
+    (color,) = mesa.run_glsl(vertex, fragment, 1, uniforms={n: values[n] for n in names},
+                             attributes={"gl_Vertex": [[0.0, 0.0, 0.0]]})
+    return color[:3] if e.kind == pure_expr.VECTOR else color[0]
+
+
+@pytest.mark.parametrize("values", INPUTS, ids=range(len(INPUTS)))
+def test_the_code_backend_computes_every_operation_as_numpy_does(mesa, values: dict) -> None:
+    """GLSL run by Mesa's llvmpipe (float32), the singular cases included."""
+    for key, e in _operations(pure_expr).items():
+        (want,) = numpy_backend.evaluate([e], values, dtype=np.float32)
+        np.testing.assert_allclose(_glsl_value(mesa, e, values), want, rtol=1e-5, atol=1e-6,
                                    err_msg=f"{key} at {values}")
