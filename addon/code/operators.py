@@ -78,16 +78,23 @@ class GL_LIGHTING_OT_import_code(bpy.types.Operator):
     text: bpy.props.StringProperty(
         name="Text", default="", description="The calls themselves (instead of a file); in "
         "the UI, the clipboard or the Text Editor's text named here")
+    clipboard: bpy.props.BoolProperty(
+        name="From Clipboard", default=False, description="Read the calls from the clipboard")
     filter_glob: bpy.props.StringProperty(default="*.c;*.h;*.cpp;*.cc;*.txt",
                                           options={"HIDDEN"})
 
     def invoke(self, context: bpy.types.Context, event: bpy.types.Event) -> set[str]:
-        if self.text or self.filepath:
+        if self.text or self.filepath or self.clipboard:
             return self.execute(context)
         context.window_manager.fileselect_add(self)
         return {"RUNNING_MODAL"}
 
-    def _source(self) -> str:
+    def _source(self, context: bpy.types.Context) -> str:
+        if self.clipboard:
+            pasted = context.window_manager.clipboard
+            if not pasted.strip():
+                raise GLCallsError("the clipboard is empty: nothing imported")
+            return pasted
         if self.text:
             named = bpy.data.texts.get(self.text)
             return named.as_string() if named is not None else self.text
@@ -101,7 +108,7 @@ class GL_LIGHTING_OT_import_code(bpy.types.Operator):
 
     def execute(self, context: bpy.types.Context) -> set[str]:
         try:
-            outcome = gl_import.import_calls(context.scene, self._source(),
+            outcome = gl_import.import_calls(context.scene, self._source(context),
                                              context.active_object)
         except GLCallsError as error:
             self.report({"ERROR"}, f"GL calls not imported, nothing changed: {error}")

@@ -17,7 +17,9 @@ def draw(layout: bpy.types.UILayout) -> None:
     box.label(text="Import Code", icon="IMPORT")
     row = box.row(align=True)
     row.operator("gl_lighting.import_code", text="GL Calls from File")
-    row.operator("gl_lighting.copy_gl_calls", text="Copy Scene",
+    row.operator("gl_lighting.import_code", text="Paste GL Calls",
+                 icon="PASTEDOWN").clipboard = True
+    box.operator("gl_lighting.copy_gl_calls", text="Copy Scene as GL Calls",
                  icon="COPYDOWN").what = "SCENE"
 
 

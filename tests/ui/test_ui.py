@@ -360,3 +360,22 @@ def test_disable_removes_panels_menu_and_operator(gl):
     finally:
         blender_utils.enable()
     assert hasattr(bpy.types, "NODE_MT_gl_lighting_add")
+
+
+def test_code_buttons_in_the_scene_light_and_material_tabs(gl):
+    scene_data = build_scene()
+    record = draw(panel("SCENE_PT_gl_lighting"), context_for(scene_data.scene, None))
+    exports = [c.properties.values.get("target") for c in record.operators
+               if c.idname == "gl_lighting.export_code"]
+    assert exports == ["GLSL", "GLSL_ES", "GODOT", "GL_CALLS"]
+    imports = [c.properties.values for c in record.operators
+               if c.idname == "gl_lighting.import_code"]
+    assert imports == [{}, {"clipboard": True}]
+    assert any(label.text == "Export Code" for label in record.labels)
+    assert any(label.text == "Import Code" for label in record.labels)
+    for idname, obj, what in (("DATA_PT_gl_lighting_light", scene_data.lights["SPOT"], "LIGHT"),
+                              ("MATERIAL_PT_gl_lighting", scene_data.cube, "MATERIAL")):
+        record = draw(panel(idname), context_for(scene_data.scene, obj))
+        copies = [c.properties.values.get("what") for c in record.operators
+                  if c.idname == "gl_lighting.copy_gl_calls"]
+        assert copies == [what], idname
