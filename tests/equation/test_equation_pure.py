@@ -43,7 +43,7 @@ def test_every_module_imports_without_blender() -> None:
 
 def test_imports_stay_inside_the_package() -> None:
     allowed = {"__future__", "numpy", "math", "weakref", "collections", "dataclasses",
-               "typing", "hashlib", "itertools", "functools", "enum"}
+               "typing", "hashlib", "itertools", "functools", "enum", "re"}
     assert _modules(), EQUATION
     for name in _modules():
         tree = ast.parse((EQUATION / f"{name}.py").read_text(encoding="utf-8"))
