@@ -103,8 +103,27 @@ ensure_gltf_validator() {
     printf '%s' "$want" >"$stamp"
 }
 
+# Godot 4's shader compiler (a Godot web export on npm, pinned by
+# tools/godot_shader_check/package-lock.json) for the code export's tests; its install script
+# (which copies the export into a web project) is not run.
+ensure_godot_shader_check() {
+    local dir="tools/godot_shader_check"
+    local stamp="$dir/node_modules/.gl-lock.sha256"
+    local want
+    want="$(sha256sum "$dir/package-lock.json" | cut -d' ' -f1)"
+    if [[ -f "$stamp" && "$(cat "$stamp")" == "$want" ]]; then
+        return 0
+    fi
+    command -v npm >/dev/null 2>&1 || die "npm not found (the Godot shader check needs npm)"
+    say "installing the Godot shader check into $dir/node_modules …"
+    npm ci --prefix "$dir" --ignore-scripts --no-audit --no-fund --loglevel=error >&2 \
+        || die "npm ci failed in $dir"
+    printf '%s' "$want" >"$stamp"
+}
+
 cmd_test() {
     ensure_gltf_validator
+    ensure_godot_shader_check
     local version rc line
     local -a summary=()
     local total_passed=0 total_failed=0 total_skipped=0 failed_versions=0

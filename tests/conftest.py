@@ -226,3 +226,9 @@ def _fresh_blender_scene(request: pytest.FixtureRequest) -> None:
     bpy.ops.wm.read_homefile(use_empty=True)
     if not blender_utils.is_enabled():  # read_homefile keeps add-ons; make sure of it
         blender_utils.enable()
+
+
+@pytest.fixture(scope="session")
+def godot() -> ModuleType:
+    """Godot 4's shader compiler in headless Chromium (tests/support/godot.py)."""
+    return _judge("godot")

@@ -7,7 +7,7 @@
   and per pixel, and the float64 reference where GL has no counterpart (Phong r·v, no
   clamp, local viewer);
 - the GLSL ES (three.js ShaderMaterial) text passes glslangValidator with what three.js
-  declares before it; Godot's shader language has no parser here (see the last test)."""
+  declares before it, the Godot shader Godot 4's own compiler (tests/support/godot.py)."""
 
 from __future__ import annotations
 
@@ -169,21 +169,34 @@ def test_glslang_refuses_a_broken_shader(tmp_path):
     assert _glslang(path).returncode != 0
 
 
-def test_godot_shader_has_the_same_lighting_and_the_current_values(gl):
-    """No Godot shader parser could be had here (Debian has Godot 3 only, PyPI and npm no
-    Godot 4 shader parser that runs without a browser): the Godot text is checked against
-    the GLSL ES one, whose lighting function glslang and Mesa judge."""
+def test_godot_compiles_every_variant_and_refuses_a_broken_one(gl, godot):
+    """Godot 4.6's own compiler (tests/support/godot.py) on the export of a scene lit per
+    pixel and per vertex, one- and two-sided, flat, local viewer; a shader reading an
+    undeclared uniform is the control that the judge can fail."""
+    built = code_scenes.build("PHONG")
+    settings = built["scene"].gl_lighting
+    shaders = []
+    for shading, two_sided in (("PHONG", False), ("PHONG", True), ("GOURAUD", False),
+                               ("GOURAUD", True), ("FLAT", True)):
+        settings.shading, settings.two_sided, settings.local_viewer = shading, two_sided, \
+            two_sided
+        files = gl.addon.code.generate(built["scene"], "GODOT").files
+        shaders += [text for name, text in sorted(files.items()) if name.endswith(".gdshader")]
+    assert len(shaders) == 10 and "varying flat vec3 v_color;" in shaders[-1]
+    broken = shaders[0].replace("u_material_diffuse *", "u_material_difuse *", 1)
+    assert broken != shaders[0]
+    *errors, refused = godot.compile_shaders([*shaders, broken])
+    assert errors == [[]] * len(shaders)
+    assert any("u_material_difuse" in line for line in refused), refused
+
+
+def test_godot_shader_holds_the_current_values(gl):
     built = code_scenes.build("GOURAUD")
-    code = gl.addon.code
-    godot = code.generate(built["scene"], "GODOT").files
-    es = code.generate(built["scene"], "GLSL_ES").files
+    godot_files = gl.addon.code.generate(built["scene"], "GODOT").files
     for material in built["materials"]:
-        text = godot[f"_{material.name}.gdshader"]
-        assert text.splitlines()[1:4:2] == ["shader_type spatial;",
-                                            "render_mode unshaded, cull_disabled;"]
-        function = text[text.index("vec3 lit_color"):text.index("void vertex")]
-        assert function.strip() in es[f"_{material.name}.vert"]
-        values = json.loads(godot[f"_{material.name}.json"])["uniforms"]
+        text = godot_files[f"_{material.name}.gdshader"]
+        values = json.loads(godot_files[f"_{material.name}.json"])["uniforms"]
+        assert values["u_material_shininess"] == pytest.approx(material.gl_lighting.shininess)
         for name, value in values.items():
             shown = (f"vec{len(value)}(" + ", ".join(repr(float(v)) for v in value) + ")"
                      if isinstance(value, list) else repr(float(value)))
