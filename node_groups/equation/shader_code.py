@@ -10,7 +10,8 @@ them.
   declares ``position``, ``normal``, ``modelViewMatrix``, ``normalMatrix`` and
   ``projectionMatrix`` and the fragment precision, so the text uses them undeclared.
 - 'GODOT': a Godot 4 spatial shader, ``render_mode unshaded``, lit in view space (Godot's
-  VERTEX and NORMAL in ``fragment()``, MODELVIEW_MATRIX in ``vertex()``).
+  VERTEX and NORMAL in ``fragment()``, MODELVIEW_MATRIX in ``vertex()``); ALBEDO is the
+  colour sRGB-decoded, since Godot encodes it for the screen and GL showed its value as is.
 
 Every light and material value is a uniform named after its GL name (``gl_state``), in eye
 space; the light's GL values are turned into what the graph reads (the unit vector toward
@@ -257,13 +258,26 @@ def _glsl_es(lighting: _Lighting, scene: model.SceneFeatures, per_pixel: bool,
     return vertex, fragment
 
 
+# GL's colour is what the framebuffer holds and the monitor shows (three.js's ShaderMaterial
+# writes gl_FragColor to the canvas as it is); Godot takes ALBEDO as linear and encodes it
+# to sRGB for the screen, so the shader decodes first (the sRGB EOTF, IEC 61966-2-1).
+_DECODE = "framebuffer_to_linear"
+_GODOT_DECODE = (
+    f"vec3 {_DECODE}(vec3 c) {{\n"
+    "    // the screen shows GL's value: Godot encodes ALBEDO to sRGB, so decode it first\n"
+    "    vec3 low = c / 12.92;\n"
+    "    vec3 high = pow((max(c, vec3(0.04045)) + 0.055) / 1.055, vec3(2.4));\n"
+    "    return mix(low, high, step(vec3(0.04045), c));\n"
+    "}")
+
+
 def _godot(lighting: _Lighting, scene: model.SceneFeatures, per_pixel: bool, flat: bool,
            header: str, values: Mapping[str, list[float] | float] | None) -> str:
     head = [header, "shader_type spatial;",
             "// unshaded: ALBEDO is the colour; cull_disabled: both sides drawn, as in GL",
             "render_mode unshaded, cull_disabled;", "", *_declarations(lighting.uniforms,
                                                                        values)]
-    function = ["", *lighting.helpers, lighting.function, ""]
+    function = ["", *lighting.helpers, lighting.function, "", _GODOT_DECODE, ""]
     # Godot flips NORMAL on back faces when both sides are drawn; GL's one-sided lighting
     # lights them with the front normal, two-sided with the flipped one.
     if per_pixel:
@@ -271,7 +285,7 @@ def _godot(lighting: _Lighting, scene: model.SceneFeatures, per_pixel: bool, fla
                   else "FRONT_FACING ? normalize(NORMAL) : -normalize(NORMAL)")
         return _join(head, function, "void fragment() {",
                      f"    vec3 eye_normal = {normal};",
-                     f"    ALBEDO = {FUNCTION}(VERTEX, eye_normal);", "}")
+                     f"    ALBEDO = {_DECODE}({FUNCTION}(VERTEX, eye_normal));", "}")
     qualifier = "flat " if flat else ""
     varyings = [f"varying {qualifier}vec3 v_color;",
                 *([f"varying {qualifier}vec3 v_back_color;"] if scene.two_sided else [])]
@@ -282,4 +296,4 @@ def _godot(lighting: _Lighting, scene: model.SceneFeatures, per_pixel: bool, fla
                  "    vec3 eye_position = (MODELVIEW_MATRIX * vec4(VERTEX, 1.0)).xyz;",
                  "    vec3 eye_normal = normalize(MODELVIEW_NORMAL_MATRIX * NORMAL);",
                  f"    v_color = {FUNCTION}(eye_position, eye_normal);", back, "}", "",
-                 "void fragment() {", f"    ALBEDO = {color};", "}")
+                 "void fragment() {", f"    ALBEDO = {_DECODE}({color});", "}")
