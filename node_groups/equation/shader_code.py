@@ -175,6 +175,11 @@ def shader(target: str, scene: model.SceneFeatures, material: model.MaterialFeat
         raise ValueError(f"unknown shader target {target!r} (one of {', '.join(TARGETS)})")
     lighting = _lighting(scene, material)
     header = f"// GL Lighting: {title}" if title else "// GL Lighting"
+    if flat and target != "GODOT":
+        header += ("\n// Flat: " + ("call glShadeModel(GL_FLAT): GL takes each face's provoking "
+                   "vertex colour" if target == "GLSL" else "WebGL 1 has no flat varyings: "
+                   "give each face its own vertices with the face normal")
+                   + " (the look lights each face at its centre)")
     if target == "GODOT":
         return Shader({".gdshader": _godot(lighting, scene, per_pixel, flat, header, values)},
                       lighting.uniforms)
@@ -286,7 +291,7 @@ def _godot(lighting: _Lighting, scene: model.SceneFeatures, per_pixel: bool, fla
         return _join(head, function, "void fragment() {",
                      f"    vec3 eye_normal = {normal};",
                      f"    ALBEDO = {_DECODE}({FUNCTION}(VERTEX, eye_normal));", "}")
-    qualifier = "flat " if flat else ""
+    qualifier = "flat " if flat else ""  # the provoking vertex's colour, as GL_FLAT
     varyings = [f"varying {qualifier}vec3 v_color;",
                 *([f"varying {qualifier}vec3 v_back_color;"] if scene.two_sided else [])]
     back = ([f"    v_back_color = {FUNCTION}(eye_position, -eye_normal);"]

@@ -229,3 +229,17 @@ def test_the_operators_write_read_and_copy(gl, tmp_path):
     with bpy.context.temp_override(object=built["object"]), \
             pytest.raises(RuntimeError, match="not a GL light"):
         bpy.ops.gl_lighting.copy_gl_calls(what="LIGHT")
+
+
+def test_export_without_a_camera_or_objects_says_what_it_took(gl):
+    built = code_scenes.build("FLAT")
+    scene = built["scene"]
+    scene.camera = None
+    export = gl.addon.code.generate(scene, "GLSL")
+    assert any("no camera: eye space is taken as world space" in w for w in export.warnings)
+    assert "glShadeModel(GL_FLAT)" in export.files["_Jade.vert"]
+    empty = gl.addon.code.generate(scene, "GL_CALLS", objects=[])
+    assert any("GL's default material" in w for w in empty.warnings)
+    calls = gl.node_groups.equation.gl_calls_parser.parse(empty.files[".c"])
+    assert calls.material["GL_DIFFUSE"] == (0.8, 0.8, 0.8, 1.0)
+    assert calls.shade_model == "GL_FLAT"
