@@ -204,14 +204,37 @@ def _judge(module_name: str) -> ModuleType:
     try:
         judge.require()
     except judge.JudgeMissing as exc:
-        pytest.fail(str(exc), pytrace=False)
-    return judge
+        reason = str(exc)
+    else:
+        return judge
+    pytest.fail(reason, pytrace=False)
 
 
 @pytest.fixture(scope="session")
 def mesa() -> ModuleType:
     """Mesa's llvmpipe, fixed-function GL and GLSL (tests/support/mesa.py)."""
     return _judge("mesa")
+
+
+@pytest.fixture(scope="session")
+def glslang() -> ModuleType:
+    """glslang, the GLSL / GLSL ES reference front end (tests/support/glsl_check.py)."""
+    return _judge("glsl_check")
+
+
+@pytest.fixture(scope="module")
+def threejs():
+    """three.js in headless Chromium (tests/support/threejs.py): one viewer per module."""
+    judge = _judge("threejs")
+    try:
+        viewer = judge.Viewer()
+    except judge.JudgeMissing as exc:
+        reason = str(exc)
+    else:
+        with viewer:
+            yield viewer
+        return
+    pytest.fail(reason, pytrace=False)
 
 
 @pytest.fixture(autouse=True)
