@@ -12,8 +12,6 @@
 from __future__ import annotations
 
 import json
-import shutil
-import subprocess
 
 import bpy
 import code_scenes
@@ -134,17 +132,9 @@ attribute vec3 normal;
 THREE_FRAGMENT_PREFIX = "#version 100\nprecision highp float;\n"
 
 
-def _glslang(path) -> subprocess.CompletedProcess:
-    validator = shutil.which("glslangValidator")
-    if validator is None:
-        pytest.fail("glslangValidator is not installed (apt-get install glslang-tools)",
-                    pytrace=False)
-    return subprocess.run([validator, str(path)], capture_output=True, text=True)
-
-
 @pytest.mark.parametrize("shading", ["GOURAUD", "PHONG"])
 @pytest.mark.parametrize("two_sided", [False, True])
-def test_glsl_es_and_glsl_pass_glslang(gl, tmp_path, shading, two_sided):
+def test_glsl_es_and_glsl_pass_glslang(gl, glslang, shading, two_sided):
     built = code_scenes.build(shading, two_sided=two_sided, local_viewer=two_sided)
     for target in ("GLSL_ES", "GLSL"):
         files = gl.addon.code.generate(built["scene"], target).files
@@ -152,21 +142,18 @@ def test_glsl_es_and_glsl_pass_glslang(gl, tmp_path, shading, two_sided):
                                                                                  "frag"))}
         assert len(shaders) == 4  # two materials, two stages
         for name, text in shaders.items():
+            stage = name.rsplit(".", 1)[1]
             if target == "GLSL_ES":
-                prefix = THREE_VERTEX_PREFIX if name.endswith(".vert") else \
-                    THREE_FRAGMENT_PREFIX
-                text = prefix + text
-            path = tmp_path / f"{target}{name}"
-            path.write_text(text)
-            result = _glslang(path)
-            assert result.returncode == 0, f"{target}{name}:\n{result.stdout}\n{text}"
+                text = (THREE_VERTEX_PREFIX if stage == "vert" else THREE_FRAGMENT_PREFIX) + text
+            assert glslang.errors(text, stage) == [], f"{target}{name}:\n{text}"
 
 
-def test_glslang_refuses_a_broken_shader(tmp_path):
-    """The judge can fail: a shader using an undeclared uniform does not pass."""
-    path = tmp_path / "broken.frag"
-    path.write_text(THREE_FRAGMENT_PREFIX + "void main() { gl_FragColor = vec4(u_x); }\n")
-    assert _glslang(path).returncode != 0
+def test_glslang_refuses_the_es_text_without_what_three_js_declares(gl, glslang):
+    """The control: the prefix is what makes the text valid ES."""
+    built = code_scenes.build("PHONG")
+    files = gl.addon.code.generate(built["scene"], "GLSL_ES").files
+    assert any("undeclared identifier" in e
+               for e in glslang.errors("#version 100\n" + files["_Jade.vert"], "vert"))
 
 
 def test_godot_compiles_every_variant_and_refuses_a_broken_one(gl, godot):
