@@ -27,7 +27,6 @@ from ..core.reporting import Outcome
 from .gl_scene import SceneState, read
 
 TARGETS = (*shader_code.TARGETS, "GL_CALLS")
-_SHADE_MODELS = {"FLAT": "GL_FLAT", "GOURAUD": "GL_SMOOTH", "PHONG": "GL_SMOOTH"}
 
 
 @dataclass
@@ -64,13 +63,13 @@ def _identifier(name: str) -> str:
 def _state(scene: bpy.types.Scene, material: bpy.types.Material | None, shading: str,
            view_layer: bpy.types.ViewLayer | None) -> SceneState:
     read_state = read(scene, material, view_layer)
-    read_state.state.shade_model = _SHADE_MODELS[shading]
+    read_state.state.shade_model = gl_state.SHADE_MODEL_OF[shading]
     return read_state
 
 
 def shade_model(scene: bpy.types.Scene) -> str:
     """glShadeModel's value for the scene's shading (Phong: GL_SMOOTH, per vertex in GL)."""
-    return _SHADE_MODELS[scene.gl_lighting.shading]
+    return gl_state.SHADE_MODEL_OF[scene.gl_lighting.shading]
 
 
 def generate(scene: bpy.types.Scene, target: str,

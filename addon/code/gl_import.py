@@ -28,7 +28,6 @@ from ..core import scene_reader, storage
 from ..core.reporting import Outcome
 from .gl_scene import view_matrix
 
-_SHADINGS = {"GL_SMOOTH": "GOURAUD", "GL_FLAT": "FLAT"}
 _GEOMETRY = ("GL_POSITION", "GL_SPOT_DIRECTION", "GL_SPOT_CUTOFF")
 
 
@@ -69,7 +68,7 @@ def import_calls(scene: bpy.types.Scene, text: str,
     if calls.material:
         _place_material(active, calls.material, outcome)
     if calls.shade_model is not None:
-        scene.gl_lighting.shading = _SHADINGS[calls.shade_model]
+        scene.gl_lighting.shading = gl_state.SHADING_OF[calls.shade_model]
     if scene.gl_lighting.is_applied:
         look.update(scene)
     return outcome

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import bpy
 
+from ...node_groups.equation.gl_state import MAX_LIGHTS
 from ...node_groups.equation.parameters import (
     LIGHT_PARAMETERS,
     MATERIAL_PARAMETERS,
@@ -23,7 +24,6 @@ from ..compare import ui as compare_ui
 from ..core import ownership, scene_reader
 from ..look import sync
 
-GL_MAX_LIGHTS = 8  # GL_MAX_LIGHTS of OpenGL 1.x (at least 8)
 _LIGHT = by_name(LIGHT_PARAMETERS)
 _SCENE = by_name(SCENE_PARAMETERS)
 
@@ -46,9 +46,9 @@ def gl_light_count(scene: bpy.types.Scene) -> int:
 
 def draw_light_count_note(layout: bpy.types.UILayout, scene: bpy.types.Scene) -> None:
     count = gl_light_count(scene)
-    if count > GL_MAX_LIGHTS:
+    if count > MAX_LIGHTS:
         col = layout.column(align=True)
-        col.label(text=f"{count} lights: more than GL's {GL_MAX_LIGHTS}, all are used", icon="INFO")
+        col.label(text=f"{count} lights: more than GL's {MAX_LIGHTS}, all are used", icon="INFO")
         col.label(text="Each adds about 20–30 nodes to every material")
 
 

@@ -19,7 +19,14 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
-from .gl_state import LIGHT_MODEL_VALUES, LIGHT_VALUES, MATERIAL_VALUES, MAX_LIGHTS, GLValues
+from .gl_state import (
+    LIGHT_MODEL_VALUES,
+    LIGHT_VALUES,
+    MATERIAL_VALUES,
+    MAX_LIGHTS,
+    SHADING_OF,
+    GLValues,
+)
 
 # Integer colour components map [-2^31, 2^31 - 1] to [-1, 1] (glLightiv, glMaterialiv:
 # OpenGL 1.5 §2.14.2, table 2.7's conversion for colours); other integers are taken as is,
@@ -470,7 +477,7 @@ class _Parser:
 
     def shade_model(self, call: str, arguments: list[_Argument], line: int) -> None:
         self.arguments(call, arguments, 1, line)
-        self.result.shade_model = self.constant(call, arguments[0], ("GL_SMOOTH", "GL_FLAT"),
+        self.result.shade_model = self.constant(call, arguments[0], SHADING_OF,
                                                 "GL_SMOOTH or GL_FLAT", line)
 
     def enable(self, call: str, arguments: list[_Argument], line: int) -> None:

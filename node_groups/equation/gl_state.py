@@ -67,7 +67,9 @@ LIGHT_MODEL_VALUES: dict[str, GLValue] = {v.gl_name: v for v in (
     GLValue("GL_LIGHT_MODEL_LOCAL_VIEWER", 1, (0.0,)),
     GLValue("GL_LIGHT_MODEL_TWO_SIDE", 1, (0.0,)),
 )}
-SHADE_MODELS = ("GL_SMOOTH", "GL_FLAT")
+# glShadeModel of each shading (Phong has no GL 1.x call: GL lights per vertex), and back
+SHADE_MODEL_OF = {"FLAT": "GL_FLAT", "GOURAUD": "GL_SMOOTH", "PHONG": "GL_SMOOTH"}
+SHADING_OF = {"GL_SMOOTH": "GOURAUD", "GL_FLAT": "FLAT"}
 
 
 def initial_light(index: int) -> GLValues:
@@ -117,9 +119,8 @@ def uniform_values(state: GLState) -> dict[str, list[float] | float]:
         values = given[:3] if value.is_color else given
         out[name] = [float(c) for c in values] if len(values) > 1 else float(values[0])
 
-    for gl_name in ("GL_LIGHT_MODEL_AMBIENT",):
-        put(light_model_uniform(gl_name), LIGHT_MODEL_VALUES[gl_name],
-            state.light_model[gl_name])
+    ambient = "GL_LIGHT_MODEL_AMBIENT"  # the switches are features, not uniforms
+    put(light_model_uniform(ambient), LIGHT_MODEL_VALUES[ambient], state.light_model[ambient])
     for gl_name, value in MATERIAL_VALUES.items():
         put(material_uniform(gl_name), value, state.material[gl_name])
     for index, light in sorted(state.lights.items()):
