@@ -243,3 +243,28 @@ def test_export_without_a_camera_or_objects_says_what_it_took(gl):
     calls = gl.node_groups.equation.gl_calls_parser.parse(empty.files[".c"])
     assert calls.material["GL_DIFFUSE"] == (0.8, 0.8, 0.8, 1.0)
     assert calls.shade_model == "GL_FLAT"
+
+
+def test_export_takes_the_current_frame_and_lights_seen_through_instances(gl):
+    built = code_scenes.build("GOURAUD")
+    scene = built["scene"]
+    point = built["lights"][0]
+    point.data["gl_diffuse"] = (0.1, 0.2, 0.3)
+    point.data.keyframe_insert('["gl_diffuse"]', frame=1)
+    point.data["gl_diffuse"] = (0.9, 0.6, 0.3)
+    point.data.keyframe_insert('["gl_diffuse"]', frame=11)
+    lamps = bpy.data.collections.new("Lamps")  # a collection of lights, instanced once
+    lamp = bpy.data.objects.new("Lamp", bpy.data.lights.new("Lamp", "POINT"))
+    lamp.location = (1.0, 0.0, 0.0)
+    lamps.objects.link(lamp)
+    instance = bpy.data.objects.new("Lamp instance", None)
+    instance.instance_type, instance.instance_collection = "COLLECTION", lamps
+    instance.location = (0.0, -1.0, 4.0)
+    scene.collection.objects.link(instance)
+    scene.frame_set(6)
+    calls = gl.node_groups.equation.gl_calls_parser.parse(
+        gl.addon.code.generate(scene, "GL_CALLS").files[".c"])
+    assert calls.lights_on() == [0, 1, 2, 3]  # Point, Spot, Sun, then the instanced lamp
+    np.testing.assert_allclose(calls.lights[0]["GL_DIFFUSE"][:3], (0.5, 0.4, 0.3), atol=1e-6)
+    eye = code_scenes.world_to_eye(built["camera"]) @ np.array([1.0, -1.0, 4.0, 1.0])
+    np.testing.assert_allclose(calls.lights[3]["GL_POSITION"], eye, atol=1e-5)
