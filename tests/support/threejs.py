@@ -86,14 +86,18 @@ class Viewer:
             raise JudgeMissing(f"three.js's page did not start in Chromium: {exc}") from None
 
     def render(self, glb: Path, width: int, height: int,
-               camera: dict[str, Any] | None = None) -> np.ndarray:
+               camera: dict[str, Any] | None = None,
+               shaders: dict[str, dict[str, Any]] | None = None) -> np.ndarray:
         """The file rendered by three.js: (height, width, 4) uint8 RGBA, row 0 the bottom (as
         glReadPixels and Blender's Image.pixels). camera None: the file's first camera;
         else in glTF's space (+Y up): {"position", "target", "up": [x, y, z], "near",
-        "far", and "ortho": [left, right, bottom, top] or "yfov": degrees}."""
+        "far", and "ortho": [left, right, bottom, top] or "yfov": degrees}. shaders: a
+        ShaderMaterial (GLSL ES, as three.js takes it) in place of each material named,
+        {name: {"vertex", "fragment", "uniforms": {name: number or [x, y, z(, w)]}}},
+        drawn double-sided."""
         assert self.process.stdin is not None
         request = {"glb": str(Path(glb).resolve()), "width": width, "height": height,
-                   "camera": camera}
+                   "camera": camera, "shaders": shaders}
         self.process.stdin.write((json.dumps(request) + "\n").encode())
         self.process.stdin.flush()
         answer = self._answer()

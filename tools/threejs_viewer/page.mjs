@@ -33,10 +33,33 @@ function dispose(root) {
   });
 }
 
-window.renderGlb = async (url, width, height, given) => {
+// ShaderMaterials in place of the file's materials, by material name, as an application
+// takes exported shaders: {name: {vertex, fragment, uniforms: {name: number | [x, y, z(, w)]}}}.
+function uniformValue(value) {
+  if (!Array.isArray(value)) return value;
+  return value.length === 3 ? new THREE.Vector3(...value) : new THREE.Vector4(...value);
+}
+
+function useShaders(root, shaders) {
+  root.traverse((node) => {
+    if (!node.isMesh || !(node.material.name in shaders)) return;
+    const shader = shaders[node.material.name];
+    const uniforms = {};
+    for (const [name, value] of Object.entries(shader.uniforms)) {
+      uniforms[name] = { value: uniformValue(value) };
+    }
+    node.material.dispose();
+    node.material = new THREE.ShaderMaterial({
+      name: shader.name, vertexShader: shader.vertex, fragmentShader: shader.fragment,
+      uniforms, side: THREE.DoubleSide });
+  });
+}
+
+window.renderGlb = async (url, width, height, given, shaders) => {
   renderer.setSize(width, height, false);
   const gltf = await new GLTFLoader().loadAsync(url);
   gltf.scene.updateMatrixWorld(true);
+  if (shaders) useShaders(gltf.scene, shaders);
   let camera;
   if (given) {
     camera = givenCamera(given, width / height);

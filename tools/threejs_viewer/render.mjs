@@ -1,6 +1,7 @@
 // three.js in headless Chromium (Debian's, WebGL through SwiftShader), for tests/support/
 // threejs.py: serves this folder and the files asked for on loopback, opens the page once,
-// then answers one JSON line per request on stdin, {"glb", "width", "height", "camera"},
+// then answers one JSON line per request on stdin, {"glb", "width", "height", "camera",
+// "shaders"},
 // with one JSON line on stdout, {"pixels": base64 RGBA8, bottom row first} or {"error"}.
 import { createServer } from 'node:http';
 import { readFile } from 'node:fs/promises';
@@ -67,8 +68,10 @@ for await (const line of createInterface({ input: process.stdin })) {
     files.set(name, request.glb);
     messages.length = 0;
     const pixels = await page.evaluate(
-      ({ url, width, height, camera }) => window.renderGlb(url, width, height, camera),
-      { url: name, width: request.width, height: request.height, camera: request.camera });
+      ({ url, width, height, camera, shaders }) =>
+        window.renderGlb(url, width, height, camera, shaders),
+      { url: name, width: request.width, height: request.height, camera: request.camera,
+        shaders: request.shaders });
     files.delete(name);
     answer = { pixels, messages };
   } catch (error) {
