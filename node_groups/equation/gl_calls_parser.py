@@ -1,9 +1,8 @@
 """Reads glLight* / glMaterial* / glLightModel* / glShadeModel / glEnable calls out of C-like
 text (a tutorial's init function, a legacy program, the GL calls export). It parses and
-never evaluates: arguments are float or integer literals (with or without ``f``, signs,
-casts such as ``(GLfloat)``), GL constants (``GL_LIGHT0 + 2`` included), and arrays or
-scalars declared with literal initializers (``GLfloat name[] = {…};``, compound literals
-``(GLfloat[]){…}``), looked up by name in the enclosing blocks.
+never evaluates: ``c_text`` reads the calls and their arguments (literals, GL constants,
+``GL_LIGHT0 + 2``, arrays and scalars declared with literals, compound literals); this
+module gives them GL's meaning (OpenGL 1.5 §2.14.2, glLight / glMaterial / glLightModel).
 
 Everything else is skipped: other statements, control flow, other gl* calls (listed). A
 lighting call that cannot be read — an unknown GL constant, a wrong argument count, an
@@ -19,6 +18,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
+from .c_text import Argument, CTextError, Reader
 from .gl_state import (
     LIGHT_MODEL_VALUES,
     LIGHT_VALUES,
@@ -34,7 +34,7 @@ from .gl_state import (
 _INT_MAX = 2147483647.0
 
 
-class GLCallsError(ValueError):
+class GLCallsError(CTextError):
     """The text cannot be read: nothing of it is used."""
 
 
@@ -59,63 +59,9 @@ class GLCalls:
         return sorted(i for i in named if self.enabled.get(i, False))
 
 
-@dataclass(frozen=True)
-class _Token:
-    kind: str  # "number", "name", "punct", "string"
-    text: str
-    line: int
-
-
-_TOKEN = re.compile(r"""
-    (?P<space>[ \t\r\f\v]+) | (?P<newline>\n)
-  | (?P<comment>//[^\n]*) | (?P<block>/\*) | (?P<directive>\#[^\n]*)
-  | (?P<number>0[xX][0-9a-fA-F]+[uUlL]* | (?:\d+\.\d*|\.\d+|\d+)(?:[eE][+-]?\d+)?[fFlLuU]*)
-  | (?P<name>[A-Za-z_]\w*)
-  | (?P<string>"(?:[^"\\\n]|\\.)*" | '(?:[^'\\\n]|\\.)*')
-  | (?P<punct>[{}()\[\];,=+\-*/&.<>!?:%|^~])
-""", re.VERBOSE)
-
-
-def _tokens(text: str) -> list[_Token]:
-    tokens, line, at = [], 1, 0
-    while at < len(text):
-        match = _TOKEN.match(text, at)
-        if match is None:
-            raise GLCallsError(f"line {line}: unexpected character {text[at]!r}")
-        kind = match.lastgroup
-        assert kind is not None
-        if kind == "block":
-            end = text.find("*/", match.end())
-            if end < 0:
-                raise GLCallsError(f"line {line}: a /* comment is not closed")
-            line += text.count("\n", at, end)
-            at = end + 2
-            continue
-        if kind == "newline":
-            line += 1
-        elif kind not in ("space", "comment", "directive"):
-            tokens.append(_Token(kind, match.group(), line))
-        at = match.end()
-    return tokens
-
-
-def _number(token: _Token) -> tuple[float, bool]:
-    """The literal's value and whether it is an integer."""
-    text = token.text.rstrip("fFlLuU") if not token.text.lower().startswith("0x") else \
-        token.text.rstrip("uUlL")
-    if text.lower().startswith("0x"):
-        return float(int(text, 16)), True
-    is_int = not any(c in text for c in ".eE")
-    return float(text), is_int
-
-
 _LIGHTS = {f"GL_LIGHT{i}": i for i in range(MAX_LIGHTS)}
 _FACES = ("GL_FRONT", "GL_BACK", "GL_FRONT_AND_BACK")
 _BOOLEANS = {"GL_TRUE": 1.0, "GL_FALSE": 0.0}
-_CAST_TYPES = {"GLfloat", "float", "GLdouble", "double", "GLint", "int", "GLuint",
-               "unsigned", "GLfixed", "GLclampf", "const", "static", "volatile"}
-_DECLARATION_TYPES = {"GLfloat", "float", "GLdouble", "double", "GLint", "int", "GLclampf"}
-_QUALIFIERS = {"static", "const", "volatile", "extern"}
 # Calls that change the modelview matrix, after which GL_POSITION is no longer eye space.
 _MATRIX_CALLS = re.compile(r"^(glTranslate[fd]|glRotate[fd]|glScale[fd]|glMultMatrix[fd]|"
                            r"glLoadMatrix[fd]|glMultTransposeMatrix[fd]|"
@@ -125,196 +71,27 @@ _LIGHT_CALL = re.compile(r"^glLight[fix]v?$")
 _MATERIAL_CALL = re.compile(r"^glMaterial[fix]v?$")
 _MODEL_CALL = re.compile(r"^glLightModel[fix]v?$")
 
-_Values = list[float]
 
 
-@dataclass
-class _Argument:
-    """A call's argument: numbers, a GL constant's name, or why it has neither (told only
-    where a value is read, so that a wrong constant before it is named first)."""
+class _Calls:
+    """The GL meaning of each call the reader finds, collected into :class:`GLCalls`."""
 
-    values: _Values | None = None
-    constant: str | None = None
-    text: str = ""
-    problem: str | None = None
-
-
-class _Parser:
-    def __init__(self, text: str) -> None:
-        self.tokens = _tokens(text)
-        self.at = 0
-        self.scopes: list[dict[str, _Values | str]] = [{}]  # str: why it has no value
+    def __init__(self) -> None:
         self.result = GLCalls()
         self.modelview = "GL_MODELVIEW"
         self.moved: list[str | None] = [None]  # per pushed matrix: the call that moved it
         self.ignored: dict[str, None] = {}
 
-    # -- token helpers ------------------------------------------------------------------
-    def peek(self, offset: int = 0) -> _Token | None:
-        index = self.at + offset
-        return self.tokens[index] if index < len(self.tokens) else None
-
-    def is_punct(self, text: str, offset: int = 0) -> bool:
-        token = self.peek(offset)
-        return token is not None and token.kind == "punct" and token.text == text
-
-    def line(self) -> int:
-        token = self.peek() or (self.tokens[-1] if self.tokens else None)
-        return token.line if token else 1
-
-    def expect(self, text: str) -> None:
-        if not self.is_punct(text):
-            found = self.peek()
-            raise GLCallsError(f"line {self.line()}: expected {text!r}, found "
-                               f"{found.text if found else 'the end'!r}")
-        self.at += 1
-
-    def balanced(self, open_: str, close: str) -> list[_Token]:
-        """The tokens between a bracket at the cursor and its match (the cursor moves past)."""
-        start_line = self.line()
-        self.expect(open_)
-        depth, inside = 1, list[_Token]()
-        pairs = {"(": ")", "[": "]", "{": "}"}
-        stack = [close]
-        while True:
-            token = self.peek()
-            if token is None:
-                raise GLCallsError(f"line {start_line}: {open_!r} is not closed")
-            self.at += 1
-            if token.kind == "punct" and token.text in pairs:
-                stack.append(pairs[token.text])
-                depth += 1
-            elif token.kind == "punct" and token.text in ")]}":
-                if token.text != stack[-1]:
-                    raise GLCallsError(f"line {token.line}: {token.text!r} does not match "
-                                       f"the open {stack[-1]!r}")
-                stack.pop()
-                depth -= 1
-                if depth == 0:
-                    return inside
-            inside.append(token)
-
-    def lookup(self, name: str) -> _Values | str | None:
-        for scope in reversed(self.scopes):
-            if name in scope:
-                return scope[name]
-        return None
-
-    # -- statements ---------------------------------------------------------------------
-    def parse(self) -> GLCalls:
-        while (token := self.peek()) is not None:
-            if token.kind == "punct" and token.text == "{":
-                self.scopes.append({})
-                self.at += 1
-            elif token.kind == "punct" and token.text == "}":
-                if len(self.scopes) == 1:
-                    raise GLCallsError(f"line {token.line}: '}}' closes no block")
-                self.scopes.pop()
-                self.at += 1
-            elif token.kind == "punct" and token.text in ")]":
-                raise GLCallsError(f"line {token.line}: {token.text!r} closes nothing")
-            elif token.kind == "name" and self.declaration_starts():
-                self.declaration()
-            elif token.kind == "name" and self.is_punct("(", 1):
-                self.call(token)
-            else:
-                if token.kind == "punct" and token.text in "([":
-                    self.balanced(token.text, ")" if token.text == "(" else "]")
-                    continue
-                self.at += 1
-        if len(self.scopes) > 1:
-            raise GLCallsError(f"line {self.line()}: a '{{' block is not closed")
+    def read(self, text: str) -> GLCalls:
+        reader = Reader(text)
+        for call in reader.calls():
+            handler = self.handler(call.name)
+            if handler is not None:
+                handler(call.name, reader.arguments(call), call.line)
+            elif call.name.startswith("gl"):
+                self.ignored.setdefault(call.name, None)
         self.result.ignored = list(self.ignored)
         return self.result
-
-    def declaration_starts(self) -> bool:
-        offset = 0
-        while (token := self.peek(offset)) is not None and token.text in _QUALIFIERS:
-            offset += 1
-        token = self.peek(offset)
-        following = self.peek(offset + 1)
-        return (token is not None and token.text in _DECLARATION_TYPES
-                and following is not None and following.kind == "name")
-
-    def declaration(self) -> None:
-        while (token := self.peek()) is not None and token.text in (_QUALIFIERS
-                                                                     | _DECLARATION_TYPES):
-            self.at += 1
-        while True:
-            token = self.peek()
-            if token is None or token.kind != "name":
-                raise GLCallsError(f"line {self.line()}: expected a name in the declaration")
-            name, size = token.text, None
-            self.at += 1
-            is_array = self.is_punct("[")
-            if is_array:
-                inside = self.balanced("[", "]")
-                if inside:
-                    if len(inside) != 1 or inside[0].kind != "number":
-                        raise GLCallsError(f"line {token.line}: the size of {name} is not a "
-                                           "number")
-                    size = int(_number(inside[0])[0])
-            value: _Values | str = f"{name} has no initializer"
-            if self.is_punct("="):
-                self.at += 1
-                value = self.initializer(name, is_array, size)
-            self.scopes[-1][name] = value
-            if self.is_punct(","):
-                self.at += 1
-                continue
-            self.expect(";")
-            return
-
-    def initializer(self, name: str, is_array: bool, size: int | None) -> _Values | str:
-        line = self.line()
-        if is_array:
-            if not self.is_punct("{"):
-                return f"{name} is not initialized by a list of literals"
-            inside = self.balanced("{", "}")
-            values = self.literal_list(inside, name, line)
-            if isinstance(values, str):
-                return values
-            if size is not None:
-                if len(values) > size:
-                    raise GLCallsError(f"line {line}: {name}[{size}] has {len(values)} "
-                                       "initializers")
-                values += [0.0] * (size - len(values))  # C fills the rest with 0
-            return values
-        start = self.at
-        while not (self.is_punct(",") or self.is_punct(";")):
-            if self.peek() is None:
-                raise GLCallsError(f"line {line}: the declaration of {name} is not ended by ';'")
-            if self.is_punct("(") or self.is_punct("{") or self.is_punct("["):
-                token = self.peek()
-                assert token is not None
-                self.balanced(token.text, {"(": ")", "{": "}", "[": "]"}[token.text])
-            else:
-                self.at += 1
-        number = _literal(self.tokens[start:self.at])
-        return [number] if number is not None else f"{name} is not a literal"
-
-    def literal_list(self, inside: list[_Token], name: str, line: int) -> _Values | str:
-        values: _Values = []
-        for item in _split(inside):
-            if not item:
-                continue  # a trailing comma
-            number = _literal(item)
-            if number is None:
-                return f"{name} holds {' '.join(t.text for t in item)!r}, not a literal"
-            values.append(number)
-        return values
-
-    # -- calls --------------------------------------------------------------------------
-    def call(self, name_token: _Token) -> None:
-        name, line = name_token.text, name_token.line
-        self.at += 1
-        inside = self.balanced("(", ")")
-        handler = self.handler(name)
-        if handler is None:
-            if name.startswith("gl"):
-                self.ignored.setdefault(name, None)
-            return
-        handler(name, [self.argument(item, name, line) for item in _split(inside)], line)
 
     def handler(self, name: str):
         if _LIGHT_CALL.match(name):
@@ -330,73 +107,26 @@ class _Parser:
             self.matrix_change if _MATRIX_CALLS.match(name) else
             self.later if _LATER.match(name) else None)
 
-    def argument(self, tokens: list[_Token], call: str, line: int) -> _Argument:
-        text = " ".join(t.text for t in tokens)
-        stripped = _without_casts(tokens)
-        # (GLfloat[4]){…}: a compound literal's size, the rest filled with 0 as in C
-        cast = tokens[:len(tokens) - len(stripped)]
-        sizes = [int(_number(t)[0]) for t in cast if t.kind == "number"]
-        tokens = stripped
-        if tokens and tokens[0].text == "&":  # &array[0] or &scalar: the same values
-            tokens = tokens[1:]
-            if len(tokens) == 4 and tokens[1].text == "[" and tokens[2].text in ("0", "0u") \
-                    and tokens[3].text == "]":
-                tokens = tokens[:1]
-        if not tokens:
-            raise GLCallsError(f"line {line}: {call} has an empty argument")
-        number = _literal(tokens)
-        if number is not None:
-            return _Argument(values=[number], text=text)
-        if tokens[0].kind == "punct" and tokens[0].text == "{":  # after a compound literal's cast
-            closing = _matching(tokens, 0)
-            if closing == len(tokens) - 1:
-                values = self.literal_list(tokens[1:-1], "the array", line)
-                if isinstance(values, str):
-                    raise GLCallsError(f"line {line}: {call}: {values}")
-                if sizes and len(values) > sizes[0]:
-                    raise GLCallsError(f"line {line}: {call}: {text!r} has more values "
-                                       "than its size")
-                return _Argument(values=values + [0.0] * (sizes[0] - len(values) if sizes
-                                                          else 0), text=text)
-        first = tokens[0]
-        if first.kind == "name" and first.text.startswith("GL_"):
-            if len(tokens) == 1:
-                return _Argument(constant=first.text, text=text)
-            if (len(tokens) == 3 and tokens[1].text == "+" and tokens[2].kind == "number"
-                    and first.text == "GL_LIGHT0"):
-                offset, is_int = _number(tokens[2])
-                if not is_int:
-                    raise GLCallsError(f"line {line}: {text!r} is not a light")
-                index = int(offset)
-                if index >= MAX_LIGHTS:
-                    raise GLCallsError(f"line {line}: {text!r}: GL has {MAX_LIGHTS} lights, "
-                                       f"GL_LIGHT0 to GL_LIGHT{MAX_LIGHTS - 1}")
-                return _Argument(constant=f"GL_LIGHT{index}", text=text)
-        if first.kind == "name" and len(tokens) == 1:
-            found = self.lookup(first.text)
-            if found is None:
-                found = f"{first.text!r} is not declared in the text"
-            if isinstance(found, str):
-                return _Argument(text=text, problem=f"line {line}: {call}: {found}")
-            return _Argument(values=found, text=text)
-        raise GLCallsError(f"line {line}: {call}: cannot read {text!r} (only literals, GL "
-                           "constants and arrays or scalars declared with literals are read; "
-                           "nothing is evaluated)")
-
-    def arguments(self, call: str, arguments: list[_Argument], count: int, line: int) -> None:
+    def arguments(self, call: str, arguments: list[Argument], count: int, line: int) -> None:
         if len(arguments) != count:
             raise GLCallsError(f"line {line}: {call} takes {count} arguments, "
                                f"{len(arguments)} given")
 
-    def constant(self, call: str, argument: _Argument, allowed, what: str, line: int) -> str:
-        if argument.constant is None or argument.constant not in allowed:
-            given = argument.constant or argument.text
-            raise GLCallsError(f"line {line}: {call}: {given!r} is not {what}")
-        return argument.constant
+    def constant(self, call: str, argument: Argument, allowed, what: str, line: int) -> str:
+        name = argument.constant
+        if name is not None and argument.offset:  # GL_LIGHT0 + i, as gl.h numbers lights
+            if name != "GL_LIGHT0" or argument.offset >= MAX_LIGHTS:
+                raise GLCallsError(f"line {line}: {call}: {argument.text!r} is not {what} "
+                                   f"(GL has {MAX_LIGHTS} lights, GL_LIGHT0 to "
+                                   f"GL_LIGHT{MAX_LIGHTS - 1})")
+            name = f"GL_LIGHT{argument.offset}"
+        if name is None or name not in allowed:
+            raise GLCallsError(f"line {line}: {call}: {name or argument.text!r} is not {what}")
+        return name
 
-    def values(self, call: str, argument: _Argument, count: int, is_color: bool,
+    def values(self, call: str, argument: Argument, count: int, is_color: bool,
                line: int, what: str) -> tuple[float, ...]:
-        if argument.problem is not None:
+        if argument.values is None and argument.problem is not None:
             raise GLCallsError(argument.problem)
         if argument.values is None:
             raise GLCallsError(f"line {line}: {call}: {argument.text!r} is not a value of "
@@ -414,7 +144,7 @@ class _Parser:
             return tuple(v / _INT_MAX for v in argument.values[:count])
         return tuple(argument.values[:count])
 
-    def light(self, call: str, arguments: list[_Argument], line: int) -> None:
+    def light(self, call: str, arguments: list[Argument], line: int) -> None:
         self.arguments(call, arguments, 3, line)
         light = _LIGHTS[self.constant(call, arguments[0], _LIGHTS, "a light (GL_LIGHT0 to "
                                       f"GL_LIGHT{MAX_LIGHTS - 1})", line)]
@@ -429,7 +159,7 @@ class _Parser:
                 "which the import does not follow: read as eye space")
         self.result.lights.setdefault(light, {})[pname] = given
 
-    def material(self, call: str, arguments: list[_Argument], line: int) -> None:
+    def material(self, call: str, arguments: list[Argument], line: int) -> None:
         self.arguments(call, arguments, 3, line)
         face = self.constant(call, arguments[0], _FACES, "a face (GL_FRONT, GL_BACK or "
                              "GL_FRONT_AND_BACK)", line)
@@ -454,7 +184,7 @@ class _Parser:
         for target in targets:
             self.result.material[target] = given
 
-    def light_model(self, call: str, arguments: list[_Argument], line: int) -> None:
+    def light_model(self, call: str, arguments: list[Argument], line: int) -> None:
         self.arguments(call, arguments, 2, line)
         vector = call.endswith("v")
         names = [n for n, v in LIGHT_MODEL_VALUES.items() if vector or v.size == 1]
@@ -475,12 +205,12 @@ class _Parser:
             given = self.values(call, arguments[1], value.size, value.is_color, line, pname)
         self.result.light_model[pname] = given
 
-    def shade_model(self, call: str, arguments: list[_Argument], line: int) -> None:
+    def shade_model(self, call: str, arguments: list[Argument], line: int) -> None:
         self.arguments(call, arguments, 1, line)
         self.result.shade_model = self.constant(call, arguments[0], SHADING_OF,
                                                 "GL_SMOOTH or GL_FLAT", line)
 
-    def enable(self, call: str, arguments: list[_Argument], line: int) -> None:
+    def enable(self, call: str, arguments: list[Argument], line: int) -> None:
         self.arguments(call, arguments, 1, line)
         capability = self.constant(call, arguments[0], _Anything(), "a GL capability", line)
         if capability in _LIGHTS:
@@ -492,27 +222,27 @@ class _Parser:
             self.result.notes.append(f"line {line}: GL_COLOR_MATERIAL (colour material) is "
                                      "not imported yet")
 
-    def matrix_mode(self, call: str, arguments: list[_Argument], line: int) -> None:
+    def matrix_mode(self, call: str, arguments: list[Argument], line: int) -> None:
         self.arguments(call, arguments, 1, line)
         self.modelview = arguments[0].constant or arguments[0].text
 
-    def load_identity(self, call: str, arguments: list[_Argument], line: int) -> None:
+    def load_identity(self, call: str, arguments: list[Argument], line: int) -> None:
         if self.modelview == "GL_MODELVIEW":
             self.moved[-1] = None
 
-    def push(self, call: str, arguments: list[_Argument], line: int) -> None:
+    def push(self, call: str, arguments: list[Argument], line: int) -> None:
         if self.modelview == "GL_MODELVIEW":
             self.moved.append(self.moved[-1])
 
-    def pop(self, call: str, arguments: list[_Argument], line: int) -> None:
+    def pop(self, call: str, arguments: list[Argument], line: int) -> None:
         if self.modelview == "GL_MODELVIEW" and len(self.moved) > 1:
             self.moved.pop()
 
-    def matrix_change(self, call: str, arguments: list[_Argument], line: int) -> None:
+    def matrix_change(self, call: str, arguments: list[Argument], line: int) -> None:
         if self.modelview == "GL_MODELVIEW" or call == "gluLookAt":
             self.moved[-1] = f"{call} (line {line})"
 
-    def later(self, call: str, arguments: list[_Argument], line: int) -> None:
+    def later(self, call: str, arguments: list[Argument], line: int) -> None:
         self.result.notes.append(f"line {line}: {call} is the fragment stage or colour "
                                  "material, which the import does not set yet")
 
@@ -524,60 +254,11 @@ class _Anything:
         return isinstance(name, str) and name.startswith("GL_")
 
 
-def _split(tokens: list[_Token]) -> list[list[_Token]]:
-    """Comma-separated items at depth 0."""
-    items: list[list[_Token]] = [[]]
-    depth = 0
-    for token in tokens:
-        if token.kind == "punct" and token.text in "([{":
-            depth += 1
-        elif token.kind == "punct" and token.text in ")]}":
-            depth -= 1
-        if depth == 0 and token.kind == "punct" and token.text == ",":
-            items.append([])
-        else:
-            items[-1].append(token)
-    return items if items != [[]] else []
-
-
-def _matching(tokens: list[_Token], start: int) -> int:
-    depth = 0
-    for index in range(start, len(tokens)):
-        if tokens[index].text in "([{":
-            depth += 1
-        elif tokens[index].text in ")]}":
-            depth -= 1
-            if depth == 0:
-                return index
-    return -1
-
-
-def _without_casts(tokens: list[_Token]) -> list[_Token]:
-    """Drop leading casts: ``(GLfloat)``, ``(const GLfloat[4])`` (a compound literal)."""
-    while tokens and tokens[0].text == "(":
-        closing = _matching(tokens, 0)
-        inner = [t.text for t in tokens[1:closing]]
-        words = [w for w in inner if w not in ("[", "]", "*") and not w.isdigit()]
-        if closing < 0 or not words or not all(w in _CAST_TYPES for w in words):
-            break
-        tokens = tokens[closing + 1:]
-    return tokens
-
-
-def _literal(tokens: list[_Token]) -> float | None:
-    """A signed number, possibly cast; None if the tokens are anything else."""
-    tokens = _without_casts(tokens)
-    sign = 1.0
-    while tokens and tokens[0].kind == "punct" and tokens[0].text in "+-":
-        sign = -sign if tokens[0].text == "-" else sign
-        tokens = _without_casts(tokens[1:])
-    if len(tokens) == 3 and tokens[0].text == "(" and tokens[2].text == ")":
-        tokens = tokens[1:2]
-    if len(tokens) != 1 or tokens[0].kind != "number":
-        return None
-    return sign * _number(tokens[0])[0]
-
-
 def parse(text: str) -> GLCalls:
     """The lighting state the text's calls set (see the module's docstring)."""
-    return _Parser(text).parse()
+    try:
+        return _Calls().read(text)
+    except GLCallsError:
+        raise
+    except CTextError as error:
+        raise GLCallsError(str(error)) from None
