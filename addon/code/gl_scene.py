@@ -1,6 +1,6 @@
-"""A Blender scene as GL state and back: the lights, a material and the light model in eye
-space for the current view (``node_groups/equation/gl_state.py``), and GL calls read from
-text (``gl_calls_parser``) placed into the scene.
+"""A Blender scene as GL state: the lights, a material and the light model in eye space for
+the current view (``node_groups/equation/gl_state.py``), what the exports print and the
+import's placement inverts (``gl_import``).
 
 The view is the scene camera's (scale left out: GL's eye space is rigid). GL light i is the
 i-th GL light of the scene, in the order the look numbers them (``scene_reader``)."""
@@ -16,16 +16,9 @@ from mathutils import Matrix
 
 from ...node_groups.equation import gl_state
 from ...node_groups.equation.model import LIGHT_FIELDS, MaterialFeatures, SceneFeatures
-from ...node_groups.equation.parameters import (
-    LIGHT_PARAMETERS,
-    MATERIAL_PARAMETERS,
-    SCENE_PARAMETERS,
-    by_name,
-)
+from ...node_groups.equation.parameters import MATERIAL_PARAMETERS, SCENE_PARAMETERS, by_name
 from ..core import scene_reader, scene_values, storage
 
-_LIGHT = by_name(LIGHT_PARAMETERS)
-_MATERIAL = by_name(MATERIAL_PARAMETERS)
 _SCENE = by_name(SCENE_PARAMETERS)
 
 
