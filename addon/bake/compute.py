@@ -28,7 +28,7 @@ class Lighting:
 
     @classmethod
     def read(cls, scene: bpy.types.Scene) -> Lighting:
-        reading = scene_reader.read_scene(scene)
+        reading = scene_reader.read_lights(scene)
         view_layer = bpy.context.view_layer  # the bake's scene is the active one
         return cls(reading.features,
                    [scene_values.light(s, view_layer) for s in reading.sources],

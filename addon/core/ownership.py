@@ -18,6 +18,9 @@ TOKEN = "gl_lighting_owner"  # on the same nodes: the random token of the materi
 BACKUP = "gl_lighting_backup"
 OWNER = "gl_lighting_scene"  # custom property: the scene whose lights the look uses
 OBJECT_FLAG = "gl_lighting_look"  # custom property: 1 on every object that has the look
+# Custom property on an object: the persistent_uid of our Flat/Gouraud modifier
+# (``shading/vertex_shading.py``).
+MODIFIER_RECORD = "gl_lighting_modifier"
 INSPECTION_KEY = "gl_lighting_inspection"  # scene custom property: the last inspection
 ROLE_GROUP, ROLE_EMISSION, ROLE_OUTPUT = "model", "emission", "output"
 ROLE_VERTEX, ROLE_CHOICE = "vertex", "choice"

@@ -38,7 +38,9 @@ SURFACE_TYPES = PER_VERTEX_TYPES | {"SURFACE", "META"}
 
 
 @dataclass
-class SceneReading:
+class LightReading:
+    """The scene's GL lights and the terms the scene needs."""
+
     features: SceneFeatures
     sources: list[LightSource]
     warnings: list[str] = field(default_factory=list)
@@ -218,7 +220,7 @@ def _linked(obj: bpy.types.Object) -> bool:
                                     or linking.blocker_collection is not None)
 
 
-def read_scene(scene: bpy.types.Scene) -> SceneReading:
+def read_lights(scene: bpy.types.Scene) -> LightReading:
     settings = scene.gl_lighting
     sources, warnings = [], []
     lights: list[tuple[bpy.types.Object, Visibility | None, Chain, tuple[bpy.types.ID, ...]]]
@@ -256,7 +258,7 @@ def read_scene(scene: bpy.types.Scene) -> SceneReading:
         specular_model=settings.specular_model,
         clamp=settings.clamp,
     )
-    return SceneReading(scene_features, sources, list(dict.fromkeys(warnings)))  # once per light
+    return LightReading(scene_features, sources, list(dict.fromkeys(warnings)))  # once per light
 
 
 def material_features(material: bpy.types.Material, prune: bool = True) -> MaterialFeatures:

@@ -25,7 +25,7 @@ from mathutils.bvhtree import BVHTree
 from ...node_groups.equation import numpy_shading
 from ...node_groups.equation.parameters import SCENE_PARAMETERS, by_name
 from .. import look
-from ..core import drawn, ownership, scene_reader, scene_values, storage
+from ..core import drawn, ownership, scene_reader, scene_reading, scene_values, storage
 from ..look import culling
 
 FAR_FRACTION = 0.1
@@ -185,21 +185,22 @@ def _nearest(depsgraph: bpy.types.Depsgraph, obj: bpy.types.Object, location: Ve
         evaluated.to_mesh_clear()
 
 
-def _culled(scene: bpy.types.Scene, reading: scene_reader.SceneReading,
-            material: bpy.types.Material) -> dict[int, float]:
+def _culled(planned: look.LookPlan, material: bpy.types.Material) -> dict[int, float]:
     """The lights the look left out of ``material``'s tree, with their contribution bounds."""
-    _, objects = look.applied_objects(scene)
-    users = [o for o in objects if any(s.material == material for s in o.material_slots)]
-    shadings, _ = look.object_shadings(scene, users)
-    dropped = look.tree_contents(scene, reading, [material], users, shadings)[material.name_full][1]
-    box = culling.world_box(users) if dropped else None
+    found = next((m for m in planned.materials if m.reading.material == material), None)
+    if found is None or not found.dropped:
+        return {}
+    users = [o.reading.object for o in planned.objects
+             if found.reading.name_full in o.reading.slots]
+    box = scene_reading.world_box(users)
     if box is None:
         return {}
-    indices = sorted(dropped)
-    found = culling.contribution_bounds([culling.light_facts(reading.sources[i])
-                                         for i in indices], culling.material_facts(material),
-                                        reading.features, box)
-    return dict(zip(indices, found, strict=True))
+    indices = sorted(found.dropped)
+    reading = planned.reading
+    bounds = culling.contribution_bounds([reading.light_facts[i] for i in indices],
+                                         reading.materials[found.reading.name_full],
+                                         reading.features, box)
+    return dict(zip(indices, bounds, strict=True))
 
 
 def unavailable(scene: bpy.types.Scene | None, obj: bpy.types.Object | None) -> str | None:
@@ -237,7 +238,8 @@ def inspect(context: bpy.types.Context, obj: bpy.types.Object | None,
                               "shader): apply it to the object first")
 
     settings = scene.gl_lighting
-    reading = scene_reader.read_scene(scene)
+    planned = look.plan_of_update(scene)
+    reading = planned.reading
     eye = Vector(camera.matrix_world.translation)
     view_axis = Vector(camera.matrix_world.col[2][:3]).normalized()
     orthographic = camera.type == "CAMERA" and camera.data.type == "ORTHO"
@@ -251,7 +253,7 @@ def inspect(context: bpy.types.Context, obj: bpy.types.Object | None,
     global_ambient = storage.get_value(scene, _SCENE["global_ambient"])
     full = scene_reader.FULL_MATERIAL
     features = replace(reading.features, global_ambient=True, clamp=False)
-    culled = _culled(scene, reading, material)
+    culled = _culled(planned, material)
     position = np.array([hit.point], dtype=np.float32)
     normals = np.array([normal], dtype=np.float32)
 

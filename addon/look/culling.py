@@ -13,82 +13,19 @@ an object using it) is never culled: the bound would not hold on another frame. 
 anything whose geometry can change from frame to frame (a modifier, animated shape keys or
 mesh data: an armature, a wave, a keyed shape key can carry a surface into a spot's cone at
 any frame).
+
+It decides on the scene reading (``core/scene_reading.py``: the lights' and materials' facts,
+the objects' boxes and motion) and reads no Blender data itself.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
-
-import bpy
-from mathutils import Vector
-from numpy.typing import ArrayLike
+from collections.abc import Sequence
 
 from ...node_groups.equation import bounds
 from ...node_groups.equation.model import LightFeatures, MaterialFeatures, SceneFeatures
-from ...node_groups.equation.numpy_shading import Light
 from ...node_groups.sources import LightSource
-from ..core import scene_reader, scene_values
-
-
-def _animated(id_: bpy.types.ID | None) -> bool:
-    if id_ is None:
-        return False
-    anim = getattr(id_, "animation_data", None)
-    if anim is not None and (anim.action is not None or len(anim.drivers) > 0
-                             or len(anim.nla_tracks) > 0):
-        return True
-    if isinstance(id_, bpy.types.Object):
-        return bool(id_.constraints) or _animated(id_.parent) or _may_deform(id_)
-    return False
-
-
-def _may_deform(obj: bpy.types.Object) -> bool:
-    """Whether the object's geometry can differ at another frame (any modifier may read
-    the time or an animated object; shape keys and mesh data may be keyed or driven)."""
-    data = obj.data if isinstance(obj.data, bpy.types.ID) else None
-    return bool(obj.modifiers) or _animated(data) or _animated(
-        getattr(data, "shape_keys", None))
-
-
-Box = tuple[list[float], list[float]]
-
-
-def world_box(objects: Iterable[bpy.types.Object]) -> Box | None:
-    """The lowest and highest corner of the world-space bounding boxes of the objects."""
-    corners = [obj.matrix_world @ Vector(corner) for obj in objects for corner in obj.bound_box]
-    if not corners:
-        return None
-    return ([min(c[i] for c in corners) for i in range(3)],
-            [max(c[i] for c in corners) for i in range(3)])
-
-
-@dataclass(frozen=True)
-class LightFacts:
-    """What the bound reads of one light, read once per pass rather than once per
-    material (the values live in custom properties, which are slow to read)."""
-
-    light: Light  # its features and values, as its source group drives them
-    animated: bool
-
-
-def light_facts(source: LightSource) -> LightFacts:
-    return LightFacts(scene_values.light(source),
-                      any(map(_animated, (source.object, source.object.data,
-                                          *(empty for empty, _ in source.instancers)))))
-
-
-@dataclass(frozen=True)
-class MaterialFacts:
-    """What the bound reads of one material, read once for all its lights."""
-
-    features: MaterialFeatures
-    values: Mapping[str, ArrayLike]
-
-
-def material_facts(material: bpy.types.Material) -> MaterialFacts:
-    return MaterialFacts(scene_reader.material_features(material),
-                         scene_values.material_values(material))
+from ..core.scene_reading import Box, LightFacts, MaterialFacts, Motion
 
 
 def contribution_bounds(lights: Sequence[LightFacts], material: MaterialFacts,
@@ -123,25 +60,29 @@ def contribution_bounds_per_material(lights: Sequence[LightFacts],
     return found
 
 
-def culled(reading: scene_reader.SceneReading,
-           jobs: Sequence[tuple[bpy.types.Material, list[bpy.types.Object]]],
+def union(boxes: Sequence[Box]) -> Box:
+    """The box around ``boxes`` (at least one)."""
+    return ([min(box[0][i] for box in boxes) for i in range(3)],
+            [max(box[1][i] for box in boxes) for i in range(3)])
+
+
+def culled(lights: Sequence[LightFacts], scene: SceneFeatures,
+           jobs: Sequence[tuple[MaterialFacts, Sequence[Motion]]],
            tolerance: float) -> list[frozenset[int]]:
-    """For each (material, the objects lit per pixel with it), the indices of the lights to
-    leave out of the material's tree."""
+    """For each (material, the motion of the objects lit per pixel with it), the indices of
+    the lights to leave out of the material's tree."""
     if not jobs:
         return []
-    facts = [light_facts(s) for s in reading.sources]
-    still = [i for i, fact in enumerate(facts) if not fact.animated]
+    still = [i for i, fact in enumerate(lights) if not fact.animated]
     boxed: list[tuple[int, MaterialFacts, Box]] = []
     for j, (material, objects) in enumerate(jobs):
-        if not objects or _animated(material) or any(_animated(o) for o in objects):
+        if not objects or material.animated or any(o.animated for o in objects):
             continue
-        box = world_box(objects)
-        if box is not None:
-            boxed.append((j, material_facts(material), box))
-    tables = contribution_bounds_per_material([facts[i] for i in still],
-                                              [(m, box) for _, m, box in boxed],
-                                              reading.features)
+        boxes = [o.box for o in objects if o.box is not None]
+        if boxes:
+            boxed.append((j, material, union(boxes)))
+    tables = contribution_bounds_per_material([lights[i] for i in still],
+                                              [(m, box) for _, m, box in boxed], scene)
     result = [frozenset[int]()] * len(jobs)
     for (j, _, _), table in zip(boxed, tables, strict=True):
         dropped, budget = [], tolerance
@@ -157,4 +98,4 @@ def culled(reading: scene_reader.SceneReading,
 
 def may_cull_on_move(sources: list[LightSource], tolerance: float) -> bool:
     """Whether moving something can change what is culled (spot cones, or a tolerance)."""
-    return tolerance > 0.0 or any(s.object.data.type == "SPOT" for s in sources)
+    return tolerance > 0.0 or any(s.features.type == "SPOT" for s in sources)

@@ -152,9 +152,10 @@ def take_up(scene: bpy.types.Scene) -> TakeUp:
             written.set(obj, vertex_shading.RECORD, modifier.persistent_uid)
             _mark_groups(modifier.node_group, written)
             modified.add(obj.as_pointer())
-    for applied in sorted(bpy.data.scenes, key=lambda s: s != scene):
-        if applied.gl_lighting.is_applied:
-            _give(applied, taken, modified, written)
+    if taken or modified:  # else there is nothing to give
+        for applied in sorted(bpy.data.scenes, key=lambda s: s != scene):
+            if applied.gl_lighting.is_applied:
+                _give(applied, taken, modified, written)
     return written
 
 

@@ -27,21 +27,7 @@ _STRUCTURAL = (bpy.types.Light, bpy.types.Material, bpy.types.Scene, bpy.types.C
 
 
 def signature(scene: bpy.types.Scene) -> object:
-    reading = scene_reader.read_scene(scene)
-    materials, objects = lifecycle.applied_objects(scene)
-    shading = lifecycle.shading_plan(scene, objects)
-    shadings = shading.shadings
-    planned = lifecycle.tree_contents(scene, reading, materials, objects, shadings)
-    return (reading.features,
-            tuple((s.name, s.mode, s.visibility) for s in reading.sources),
-            tuple(sorted(shadings.items())), shading.placement.key(),
-            scene.gl_lighting.term_passes,
-            # a view layer added later needs the passes' AOVs (``passes.add``)
-            tuple(layer.name for layer in scene.view_layers)
-            if scene.gl_lighting.term_passes else (),
-            tuple(sorted(planned.items())),
-            tuple(sorted(lifecycle.with_users_elsewhere(materials, objects))),
-            tuple(lifecycle.unreadable_values(scene, reading, materials)))
+    return lifecycle.plan_of_update(scene).signature()
 
 
 def remember(scene: bpy.types.Scene) -> None:
@@ -79,12 +65,13 @@ def refresh(scene: bpy.types.Scene) -> bool:
     global _busy
     if _busy or not scene.gl_lighting.is_applied:
         return False
-    current = signature(scene)
+    planned = lifecycle.plan_of_update(scene)
+    current = planned.signature()
     if _signatures.get(scene.as_pointer()) == current:
         return False
     _busy = True
     try:
-        lifecycle.update(scene)
+        lifecycle.update(scene, planned)
     except lifecycle.LookError as error:
         _report_failure(scene, f"GL Lighting: the look of scene '{scene.name}' was not "
                                f"updated: {error}")
@@ -121,7 +108,7 @@ def _on_depsgraph_update(scene: bpy.types.Scene, depsgraph: bpy.types.Depsgraph)
         if isinstance(id_, bpy.types.Object) and update.is_updated_transform:
             if moves_matter is None:
                 moves_matter = culling.may_cull_on_move(
-                    scene_reader.read_scene(scene).sources, scene.gl_lighting.tolerance)
+                    scene_reader.read_lights(scene).sources, scene.gl_lighting.tolerance)
             if moves_matter:
                 refresh(scene)
                 return

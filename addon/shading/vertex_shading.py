@@ -11,9 +11,9 @@ from __future__ import annotations
 import bpy
 
 from ...node_groups.group_sockets import is_generated
+from ..core.ownership import MODIFIER_RECORD as RECORD
 
 MODIFIER_NAME = "GL Lighting"
-RECORD = "gl_lighting_modifier"  # custom property on the object: our modifier's persistent_uid
 
 
 def modifier(obj: bpy.types.Object) -> bpy.types.Modifier | None:

@@ -57,7 +57,7 @@ def test_a_failed_live_rebuild_is_reported_once_and_shown_until_one_succeeds(
     assert bpy.ops.gl_lighting.apply() == {"FINISHED"}
     assert sync.failure(scene) is None
 
-    def refuse(_scene):
+    def refuse(_scene, _planned=None):
         raise look.LookError("the test refuses to rebuild")
 
     monkeypatch.setattr(look, "update", refuse)
