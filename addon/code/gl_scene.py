@@ -52,7 +52,7 @@ class SceneState:
 def read(scene: bpy.types.Scene, material: bpy.types.Material | None,
          view_layer: bpy.types.ViewLayer | None = None) -> SceneState:
     """The GL state that lights ``material`` (None: GL's default material) in ``scene``."""
-    reading = scene_reader.read_scene(scene)
+    reading = scene_reader.read_lights(scene)
     eye_to_world, note = view_matrix(scene)
     world_to_eye = _array(eye_to_world.inverted())
     notes = [note] if note else []

@@ -151,7 +151,7 @@ class GL_LIGHTING_OT_copy_gl_calls(bpy.types.Operator):
                                            material.name)
         else:
             obj = context.object
-            sources = scene_reader.read_scene(scene).sources
+            sources = scene_reader.read_lights(scene).sources
             index = next((i for i, s in enumerate(sources) if s.object == obj), None)
             if index is None:
                 self.report({"ERROR"}, "The active object is not a GL light of this scene")
