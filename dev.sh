@@ -113,9 +113,12 @@ ensure_judge_packages() {
 
 # An npm tool of the tests, pinned by DIR/package-lock.json, reinstalled when the lockfile
 # changes: the Khronos glTF Validator (tools/gltf_validator) for the bake's export tests,
-# three.js and its browser driver (tools/threejs_viewer) for tests/support/threejs.py.
+# three.js and its browser driver (tools/threejs_viewer) for tests/support/threejs.py, Godot
+# 4's shader compiler (a Godot web export, tools/godot_shader_check) for tests/support/godot.py.
+# Arguments after DIR go to npm ci.
 ensure_npm_tool() {
     local dir="$1"
+    shift
     local stamp="$dir/node_modules/.gl-lock.sha256"
     local want
     want="$(sha256sum "$dir/package-lock.json" | cut -d' ' -f1)"
@@ -124,7 +127,7 @@ ensure_npm_tool() {
     fi
     command -v npm >/dev/null 2>&1 || die "npm not found ($dir needs node 20 and npm)"
     say "installing $dir/node_modules …"
-    npm ci --prefix "$dir" --no-audit --no-fund --loglevel=error >&2 \
+    npm ci --prefix "$dir" --no-audit --no-fund --loglevel=error "$@" >&2 \
         || die "npm ci failed in $dir"
     printf '%s' "$want" >"$stamp"
 }
@@ -133,6 +136,8 @@ cmd_test() {
     ensure_judge_packages
     ensure_npm_tool tools/gltf_validator
     ensure_npm_tool tools/threejs_viewer
+    # its install script would copy the Godot export into a web project: not wanted
+    ensure_npm_tool tools/godot_shader_check --ignore-scripts
     local version rc line
     local -a summary=()
     local total_passed=0 total_failed=0 total_skipped=0 failed_versions=0

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import bpy
 
+from ...node_groups.equation.gl_state import MAX_LIGHTS
 from ...node_groups.equation.parameters import (
     LIGHT_PARAMETERS,
     MATERIAL_PARAMETERS,
@@ -18,11 +19,11 @@ from ...node_groups.equation.parameters import (
     by_name,
 )
 from .. import look
+from ..code import ui as code_ui
 from ..compare import ui as compare_ui
 from ..core import ownership, scene_reader
 from ..look import sync
 
-GL_MAX_LIGHTS = 8  # GL_MAX_LIGHTS of OpenGL 1.x (at least 8)
 _LIGHT = by_name(LIGHT_PARAMETERS)
 _SCENE = by_name(SCENE_PARAMETERS)
 
@@ -45,9 +46,9 @@ def gl_light_count(scene: bpy.types.Scene) -> int:
 
 def draw_light_count_note(layout: bpy.types.UILayout, scene: bpy.types.Scene) -> None:
     count = gl_light_count(scene)
-    if count > GL_MAX_LIGHTS:
+    if count > MAX_LIGHTS:
         col = layout.column(align=True)
-        col.label(text=f"{count} lights: more than GL's {GL_MAX_LIGHTS}, all are used", icon="INFO")
+        col.label(text=f"{count} lights: more than GL's {MAX_LIGHTS}, all are used", icon="INFO")
         col.label(text="Each adds about 20–30 nodes to every material")
 
 
@@ -125,6 +126,7 @@ class SCENE_PT_gl_lighting(PropertiesPanel, bpy.types.Panel):
 
         draw_light_count_note(layout, scene)
         draw_bake(layout)
+        code_ui.draw(layout)
         compare_ui.draw(layout, context)
 
 
@@ -181,6 +183,7 @@ class DATA_PT_gl_lighting_light(PropertiesPanel, bpy.types.Panel):
         if light.type == "SPOT":
             layout.label(text="Spot Blend has no GL counterpart and is ignored", icon="INFO")
 
+        code_ui.draw_copy(layout, "LIGHT")
         scene = getattr(context, "scene", None)
         if scene is not None:
             draw_light_count_note(layout, scene)
@@ -214,6 +217,7 @@ class MATERIAL_PT_gl_lighting(PropertiesPanel, bpy.types.Panel):
             col.prop(material.gl_lighting, "node_count")
         else:
             col.label(text="GL look not applied to this material", icon="DOT")
+        code_ui.draw_copy(layout, "MATERIAL")
 
 
 class OBJECT_PT_gl_lighting(PropertiesPanel, bpy.types.Panel):
